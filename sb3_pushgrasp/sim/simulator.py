@@ -1,0 +1,166 @@
+"""One PyBullet client per simulator: bodies by name, bounded settling, no global state."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet
+import pybullet_data
+from pybullet_utils import bullet_client
+
+__all__ = ["SettleResult", "Simulator"]
+
+CONNECTION_MODES = {"direct": pybullet.DIRECT, "gui": pybullet.GUI}
+
+
+@dataclass(frozen=True)
+class SettleResult:
+    """Outcome of :meth:`Simulator.settle`: steps taken and whether everything came to rest."""
+
+    steps: int
+    at_rest: bool
+
+
+class Simulator:
+    """A PyBullet world with a flat table whose top is at ``z = 0``.
+
+    :param mode: ``"direct"`` (headless, default) or ``"gui"``.
+    :param time_step: physics step, seconds.
+    :param solver_iterations: constraint solver iterations per step.
+    """
+
+    TABLE_NAME = "table"
+
+    def __init__(self, mode: str = "direct", time_step: float = 1.0 / 240.0, solver_iterations: int = 50) -> None:
+        if mode not in CONNECTION_MODES:
+            raise ValueError(f"unknown simulator mode {mode!r}; allowed: {', '.join(CONNECTION_MODES)}")
+        if not (time_step > 0):
+            raise ValueError(f"time_step must be > 0 seconds, got {time_step!r}")
+        self.mode = mode
+        self.time_step = time_step
+        self.client = bullet_client.BulletClient(connection_mode=CONNECTION_MODES[mode])
+        self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
+        self.client.setGravity(0.0, 0.0, -9.81)
+        self.client.setTimeStep(time_step)
+        self.client.setPhysicsEngineParameter(numSolverIterations=solver_iterations)
+        if mode == "gui":
+            self.client.configureDebugVisualizer(self.client.COV_ENABLE_GUI, 0)
+        self._bodies: dict[str, int] = {}
+        self._objects: set[str] = set()
+        self._closed = False
+        self._add_table()
+
+    # -- bodies ---------------------------------------------------------------------------------
+    def _add_table(self) -> None:
+        half = (1.0, 1.0, 0.025)
+        collision = self.client.createCollisionShape(self.client.GEOM_BOX, halfExtents=half)
+        visual = self.client.createVisualShape(self.client.GEOM_BOX, halfExtents=half, rgbaColor=(0.72, 0.72, 0.70, 1))
+        table = self.client.createMultiBody(0, collision, visual, basePosition=(0.5, 0.0, -half[2]))
+        self.client.changeDynamics(table, -1, lateralFriction=0.6)
+        self.add_body(self.TABLE_NAME, table)
+
+    def add_body(self, name: str, body_id: int, is_object: bool = False) -> None:
+        """Register a PyBullet body under a unique ``name``; ``is_object`` marks scene objects."""
+        if name in self._bodies:
+            raise ValueError(f"a body named {name!r} already exists in this simulator")
+        self._bodies[name] = body_id
+        if is_object:
+            self._objects.add(name)
+
+    def body(self, name: str) -> int:
+        """The PyBullet id of the body called ``name``."""
+        try:
+            return self._bodies[name]
+        except KeyError:
+            raise ValueError(f"no body named {name!r}; bodies: {', '.join(self._bodies)}") from None
+
+    def has_body(self, name: str) -> bool:
+        return name in self._bodies
+
+    def name_of(self, body_id: int) -> str | None:
+        """The name of a PyBullet body id, or ``None`` for unnamed bodies."""
+        for name, known in self._bodies.items():
+            if known == body_id:
+                return name
+        return None
+
+    @property
+    def body_names(self) -> list[str]:
+        return list(self._bodies)
+
+    @property
+    def object_names(self) -> list[str]:
+        """Names of the scene objects (bodies added with ``is_object=True``), in insertion order."""
+        return [name for name in self._bodies if name in self._objects]
+
+    def remove_body(self, name: str) -> None:
+        """Remove the body called ``name`` from the world."""
+        self.client.removeBody(self.body(name))
+        del self._bodies[name]
+        self._objects.discard(name)
+
+    def pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """World ``(position (3,), quaternion xyzw (4,))`` of a body's base."""
+        position, orientation = self.client.getBasePositionAndOrientation(self.body(name))
+        return np.array(position), np.array(orientation)
+
+    def aabb(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """World axis-aligned bounding box ``(min (3,), max (3,))`` of a body (all its links)."""
+        body = self.body(name)
+        lows, highs = [], []
+        for link in range(-1, self.client.getNumJoints(body)):
+            low, high = self.client.getAABB(body, link)
+            lows.append(low)
+            highs.append(high)
+        return np.min(lows, axis=0), np.max(highs, axis=0)
+
+    # -- stepping -------------------------------------------------------------------------------
+    def step(self, steps: int = 1) -> None:
+        """Advance physics by ``steps`` fixed time steps."""
+        for _ in range(steps):
+            self.client.stepSimulation()
+
+    def is_at_rest(self, names: list[str], linear_tol: float = 0.005, angular_tol: float = 0.05) -> bool:
+        """Whether every named body moves slower than the tolerances (m/s, rad/s)."""
+        for name in names:
+            linear, angular = self.client.getBaseVelocity(self.body(name))
+            if np.linalg.norm(linear) > linear_tol or np.linalg.norm(angular) > angular_tol:
+                return False
+        return True
+
+    def settle(
+        self,
+        names: list[str] | None = None,
+        max_steps: int = 480,
+        check_every: int = 12,
+        linear_tol: float = 0.005,
+        angular_tol: float = 0.05,
+    ) -> SettleResult:
+        """Step until the named bodies (default: the scene objects) are at rest, or ``max_steps``.
+
+        :return: the number of steps taken and whether the bodies came to rest.
+        """
+        if names is None:
+            names = self.object_names
+        steps = 0
+        while steps < max_steps:
+            chunk = min(check_every, max_steps - steps)
+            self.step(chunk)
+            steps += chunk
+            if self.is_at_rest(names, linear_tol, angular_tol):
+                return SettleResult(steps=steps, at_rest=True)
+        return SettleResult(steps=steps, at_rest=self.is_at_rest(names, linear_tol, angular_tol))
+
+    # -- lifetime -------------------------------------------------------------------------------
+    def close(self) -> None:
+        """Disconnect the PyBullet client; safe to call twice."""
+        if not self._closed:
+            self.client.disconnect()
+            self._closed = True
+
+    def __enter__(self) -> Simulator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
