@@ -1,0 +1,7 @@
+"""``python -m sb3_pushgrasp`` runs the ``sb3-pushgrasp`` command."""
+
+import sys
+
+from sb3_pushgrasp.experiments.cli import main
+
+sys.exit(main())

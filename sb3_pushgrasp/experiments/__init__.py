@@ -1,0 +1,1 @@
+"""The ``sb3-pushgrasp`` command and the experiment tools behind it."""

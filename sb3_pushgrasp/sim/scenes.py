@@ -1,0 +1,336 @@
+"""Scene generators and scene files: seeded specs that a simulator applies.
+
+A generator takes a seeded ``numpy.random.Generator`` and returns a :class:`SceneSpec`, plain
+data; :func:`build_scene` puts it into a :class:`~sb3_pushgrasp.sim.simulator.Simulator`, settles
+it and discards what left the workspace. The same seed gives the same scene.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from sb3_pushgrasp.sim.objects import ALL_SHAPES, PALETTE, check_object_name, create_object, is_object_file, shape_names
+from sb3_pushgrasp.sim.simulator import Simulator
+from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
+
+__all__ = [
+    "SCENARIOS",
+    "ObjectSpec",
+    "SceneSpec",
+    "build_scene",
+    "generate_scene",
+    "parse_mix",
+    "read_scene_file",
+    "remove_objects_outside",
+    "write_scene_file",
+]
+
+SCENARIOS = ("random", "gathering", "covering")
+MIX_PATTERN = re.compile(r"^(\d+)U\+(\d+)K$")
+DROP_GAP = 0.004  # metres between a dropped object and what it lands on
+GENERIC_RADIUS = 0.035  # footprint radius assumed for objects loaded from files, metres
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """One object of a scene.
+
+    :param shape: catalogue name or object file path.
+    :param x, y: world position of the object's frame, metres.
+    :param z: height of the object's lowest point above the table, metres, or ``None`` to drop it
+        onto whatever lies below.
+    :param yaw: rotation about world z, radians.
+    :param color: RGBA in [0, 1].
+    """
+
+    shape: str
+    x: float
+    y: float
+    z: float | None
+    yaw: float
+    color: tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """A scene: its objects in placement order, and the scenario that made it."""
+
+    objects: tuple[ObjectSpec, ...]
+    scenario: str
+
+    def count(self, novel: bool) -> int:
+        """How many objects are catalogue shapes of the novel (True) or known (False) set."""
+        return sum(1 for o in self.objects if o.shape in ALL_SHAPES and ALL_SHAPES[o.shape].novel == novel)
+
+
+# -- generators ---------------------------------------------------------------------------------
+def _radius(shape: str) -> float:
+    return ALL_SHAPES[shape].footprint_radius if shape in ALL_SHAPES else GENERIC_RADIUS
+
+
+def _colors(rng: np.random.Generator, count: int) -> list[tuple[float, float, float, float]]:
+    order = rng.permutation(len(PALETTE))
+    return [PALETTE[int(order[k % len(PALETTE)])] for k in range(count)]
+
+
+def _pick_shapes(rng: np.random.Generator, pool: Sequence[str], count: int) -> list[str]:
+    return [pool[int(k)] for k in rng.integers(0, len(pool), size=count)]
+
+
+def _random_layout(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBounds, margin: float,
+                   separate: bool) -> list[tuple[float, float]]:
+    """Uniform xy positions in the bounds shrunk by ``margin``; with ``separate``, footprints avoid
+    each other where 200 tries per object allow."""
+    low = np.array([bounds.x[0] + margin, bounds.y[0] + margin])
+    high = np.array([bounds.x[1] - margin, bounds.y[1] - margin])
+    placed: list[tuple[float, float]] = []
+    for shape in shapes:
+        candidate = rng.uniform(low, high)
+        for _ in range(200 if separate else 0):
+            clear = all(math.dist(candidate, p) > _radius(shape) + _radius(shapes[j]) for j, p in enumerate(placed))
+            if clear:
+                break
+            candidate = rng.uniform(low, high)
+        placed.append((float(candidate[0]), float(candidate[1])))
+    return placed
+
+
+def _objects(shapes: list[str], positions: list[tuple[float, float]], z: float | None,
+             rng: np.random.Generator) -> tuple[ObjectSpec, ...]:
+    """Specs at the given xy with random yaws and palette colours."""
+    yaws, colors = rng.uniform(0, 2 * math.pi, len(shapes)), _colors(rng, len(shapes))
+    return tuple(ObjectSpec(s, x, y, z, float(a), c) for s, (x, y), a, c in zip(shapes, positions, yaws, colors, strict=True))
+
+
+def random_scene(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBounds) -> SceneSpec:
+    """Objects dropped at uniform positions over the middle of the workspace (VPG's training scene)."""
+    positions = _random_layout(rng, shapes, bounds, margin=0.08, separate=False)
+    return SceneSpec(_objects(shapes, positions, None, rng), "random")
+
+
+def _footprint(shape: str, yaw: float) -> tuple[float, float]:
+    """Full xy extents (metres) of a shape turned by a multiple of 90 degrees."""
+    half = ALL_SHAPES[shape].half_extents[:2] if shape in ALL_SHAPES else np.array([GENERIC_RADIUS] * 2)
+    width, depth = 2 * float(half[0]), 2 * float(half[1])
+    return (depth, width) if round(yaw / (math.pi / 2)) % 2 else (width, depth)
+
+
+def _cluster(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBounds, gap: float = 0.002) -> list[ObjectSpec]:
+    """Objects side by side in rows (shelf packing), each axis-aligned or turned by 90 degrees."""
+    yaws = [float(rng.integers(0, 4)) * math.pi / 2 for _ in shapes]
+    sizes = [_footprint(s, a) for s, a in zip(shapes, yaws, strict=True)]
+    row_limit = 1.15 * math.sqrt(sum((w + gap) * (d + gap) for w, d in sizes))
+    rows: list[list[int]] = [[]]
+    widths = [0.0]
+    for k, (w, _) in enumerate(sizes):
+        if rows[-1] and widths[-1] + w > row_limit:
+            rows.append([])
+            widths.append(0.0)
+        rows[-1].append(k)
+        widths[-1] += w + gap
+    depths = [max(sizes[k][1] for k in row) + gap for row in rows]
+    half_x, half_y = max(widths) / 2, sum(depths) / 2
+    centre_x = rng.uniform(bounds.x[0] + half_x + 0.02, bounds.x[1] - half_x - 0.02)
+    centre_y = rng.uniform(bounds.y[0] + half_y + 0.02, bounds.y[1] - half_y - 0.02)
+    colors = _colors(rng, len(shapes))
+    objects: list[ObjectSpec | None] = [None] * len(shapes)
+    y = centre_y - half_y
+    for row, row_depth, row_width in zip(rows, depths, widths, strict=True):
+        x = centre_x - row_width / 2
+        for k in row:
+            w = sizes[k][0]
+            objects[k] = ObjectSpec(shapes[k], x + w / 2, y + row_depth / 2, 0.0, yaws[k], colors[k])
+            x += w + gap
+        y += row_depth
+    return [o for o in objects if o is not None]
+
+
+def gathering_scene(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBounds) -> SceneSpec:
+    """A tight cluster of touching objects (the paper's Fig. 1a)."""
+    return SceneSpec(tuple(_cluster(rng, shapes, bounds)), "gathering")
+
+
+def covering_scene(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBounds) -> SceneSpec:
+    """A cluster with some objects resting on top of others (the paper's Fig. 1b).
+
+    About 60 % of the objects form the bottom layer; each of the others is dropped on top of one.
+    """
+    base_count = max(1, math.ceil(0.6 * len(shapes)))
+    base = _cluster(rng, shapes[:base_count], bounds)
+    colors = _colors(rng, len(shapes))
+    top = []
+    for k, shape in enumerate(shapes[base_count:]):
+        under = base[int(rng.integers(0, len(base)))]
+        jitter = rng.uniform(-0.008, 0.008, 2)
+        top.append(ObjectSpec(shape, under.x + float(jitter[0]), under.y + float(jitter[1]), None,
+                              float(rng.uniform(0, 2 * math.pi)), colors[base_count + k]))
+    return SceneSpec((*base, *top), "covering")
+
+
+def parse_mix(scenario: str) -> tuple[int, int] | None:
+    """``"3U+3K"`` -> ``(3, 3)`` (novel, known counts); None where it is not a mix."""
+    match = MIX_PATTERN.match(scenario)
+    return (int(match.group(1)), int(match.group(2))) if match else None
+
+
+def mix_scene(rng: np.random.Generator, novel: int, known: int, bounds: WorkspaceBounds,
+              novel_set: Sequence[str] | None = None, known_set: Sequence[str] | None = None) -> SceneSpec:
+    """``novel`` novel and ``known`` known shapes, placed apart at random (the paper's Table I)."""
+    shapes = _pick_shapes(rng, list(novel_set or shape_names(novel=True)), novel)
+    shapes += _pick_shapes(rng, list(known_set or shape_names(novel=False)), known)
+    shapes = [shapes[int(k)] for k in rng.permutation(len(shapes))]
+    positions = _random_layout(rng, shapes, bounds, margin=0.06, separate=True)
+    return SceneSpec(_objects(shapes, positions, 0.0, rng), f"{novel}U+{known}K")
+
+
+def generate_scene(
+    scenario: str,
+    rng: np.random.Generator,
+    num_objects: int = 10,
+    object_set: Sequence[str] | None = None,
+    bounds: WorkspaceBounds = DEFAULT_BOUNDS,
+) -> SceneSpec:
+    """A scene spec for a scenario.
+
+    :param scenario: ``"random"``, ``"gathering"``, ``"covering"``, a mix such as ``"3U+3K"``
+        (novel + known catalogue shapes; ``num_objects`` is ignored), or a scene file path.
+    :param rng: seeded generator; the same state gives the same spec.
+    :param num_objects: objects per scene for the generated scenarios.
+    :param object_set: shape names or object files to draw from (default: the known shapes).
+    """
+    pool = list(object_set) if object_set is not None else shape_names(novel=False)
+    if not pool:
+        raise ValueError("object_set must name at least one shape or object file")
+    for name in pool:
+        check_object_name(name)
+    mix = parse_mix(scenario) if isinstance(scenario, str) else None
+    if mix is not None:
+        novel = [n for n in pool if n in ALL_SHAPES and ALL_SHAPES[n].novel] if object_set is not None else None
+        known = [n for n in pool if not (n in ALL_SHAPES and ALL_SHAPES[n].novel)] if object_set is not None else None
+        return mix_scene(rng, mix[0], mix[1], bounds, novel or None, known or None)
+    if isinstance(scenario, str) and scenario in SCENARIOS:
+        if isinstance(num_objects, bool) or not isinstance(num_objects, (int, np.integer)) or not 1 <= num_objects <= 30:
+            raise ValueError(f"num_objects must be an integer in [1, 30], got {num_objects!r}")
+        shapes = _pick_shapes(rng, pool, int(num_objects))
+        generator = {"random": random_scene, "gathering": gathering_scene, "covering": covering_scene}[scenario]
+        return generator(rng, shapes, bounds)
+    if isinstance(scenario, str) and os.path.isfile(scenario):
+        return read_scene_file(scenario)
+    raise ValueError(
+        f"unknown scenario {scenario!r}; allowed: {', '.join(SCENARIOS)}, a mix like '3U+3K', or a scene file path"
+    )
+
+
+# -- scene files --------------------------------------------------------------------------------
+SCENE_FILE_HELP = "each line: SHAPE X Y Z|drop YAW_DEG [R G B] (metres, degrees, colour in [0, 1]); '#' starts a comment"
+
+
+def _parse_scene_line(line: str, number: int, path: str, folder: str) -> ObjectSpec:
+    fields = line.split()
+    where = f"scene file {path!r} line {number}"
+    if len(fields) not in (5, 8):
+        raise ValueError(f"{where}: expected 5 or 8 fields, got {len(fields)} in {line!r}; {SCENE_FILE_HELP}")
+    shape = fields[0]
+    if is_object_file(shape) and not os.path.isabs(shape):
+        shape = os.path.join(folder, shape)
+    try:
+        check_object_name(shape)
+        x, y = float(fields[1]), float(fields[2])
+        z = None if fields[3].lower() == "drop" else float(fields[3])
+        yaw = math.radians(float(fields[4]))
+        rgb = tuple(float(v) for v in fields[5:8]) if len(fields) == 8 else PALETTE[(number - 1) % len(PALETTE)][:3]
+    except ValueError as error:
+        raise ValueError(f"{where}: {error}; {SCENE_FILE_HELP}") from None
+    values = [x, y, yaw, *rgb] + ([] if z is None else [z])
+    if not all(math.isfinite(v) for v in values) or not all(0.0 <= c <= 1.0 for c in rgb):
+        raise ValueError(f"{where}: numbers must be finite and colours in [0, 1], got {line!r}")
+    return ObjectSpec(shape, x, y, z, yaw, (*rgb, 1.0))  # type: ignore[arg-type]
+
+
+def read_scene_file(path: str) -> SceneSpec:
+    """Read a scene file: one object per line (see ``SCENE_FILE_HELP``)."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            lines = handle.read().splitlines()
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"scene file {path!r} could not be read: {error}") from None
+    folder = os.path.dirname(os.path.abspath(path))
+    objects = []
+    for number, raw in enumerate(lines, start=1):
+        line = raw.split("#", 1)[0].strip()
+        if line:
+            objects.append(_parse_scene_line(line, number, path, folder))
+    if not objects:
+        raise ValueError(f"scene file {path!r} holds no objects; {SCENE_FILE_HELP}")
+    return SceneSpec(tuple(objects), path)
+
+
+def write_scene_file(spec: SceneSpec, path: str) -> None:
+    """Write ``spec`` in the scene-file format (dropped objects keep ``drop``)."""
+    with open(path, "w", encoding="utf-8") as handle:
+        handle.write(f"# {SCENE_FILE_HELP}\n")
+        for o in spec.objects:
+            z = "drop" if o.z is None else f"{o.z:.4f}"
+            r, g, b = o.color[:3]
+            handle.write(f"{o.shape} {o.x:.4f} {o.y:.4f} {z} {math.degrees(o.yaw):.2f} {r:.3f} {g:.3f} {b:.3f}\n")
+
+
+# -- applying a spec ----------------------------------------------------------------------------
+def _support_height(sim: Simulator, low: np.ndarray, high: np.ndarray, ignore: int) -> float:
+    """Highest surface below the xy box ``[low, high]`` (ray casts on a 4 x 4 grid), metres."""
+    xs, ys = np.linspace(low[0], high[0], 4), np.linspace(low[1], high[1], 4)
+    starts = [(x, y, 1.0) for x in xs for y in ys]
+    ends = [(x, y, -0.1) for x in xs for y in ys]
+    top = 0.0
+    for hit in sim.client.rayTestBatch(starts, ends):
+        if hit[0] >= 0 and hit[0] != ignore:
+            top = max(top, hit[3][2])
+    return top
+
+
+def _place(sim: Simulator, spec: ObjectSpec, name: str) -> None:
+    orientation = np.array(sim.client.getQuaternionFromEuler([0.0, 0.0, spec.yaw]))
+    body = create_object(sim.client, spec.shape, np.array([spec.x, spec.y, 0.6]), orientation, spec.color)
+    sim.add_body(name, body, is_object=True)
+    low, high = sim.aabb(name)
+    bottom = (_support_height(sim, low, high, body) + DROP_GAP) if spec.z is None else spec.z + 0.0005
+    position, _ = sim.pose(name)
+    sim.client.resetBasePositionAndOrientation(body, [spec.x, spec.y, position[2] - low[2] + bottom], orientation)
+
+
+def _object_name(index: int, shape: str) -> str:
+    stem = os.path.splitext(os.path.basename(shape))[0] if is_object_file(shape) else shape
+    return f"{index:02d}_{stem}"
+
+
+def remove_objects_outside(sim: Simulator, bounds: WorkspaceBounds) -> list[str]:
+    """Remove the objects whose centre left the workspace (xy) or fell below the table; their names."""
+    gone = []
+    for name in sim.object_names:
+        position, _ = sim.pose(name)
+        if not bounds.contains(position[0], position[1]) or position[2] < bounds.z[0] - 0.05:
+            sim.remove_body(name)
+            gone.append(name)
+    return gone
+
+
+def build_scene(sim: Simulator, spec: SceneSpec, bounds: WorkspaceBounds = DEFAULT_BOUNDS,
+                steps_per_object: int = 120, settle_steps: int = 600) -> list[str]:
+    """Add a scene's objects one by one, settle, and discard what left the workspace.
+
+    :param steps_per_object: physics budget for each object to land before the next comes.
+    :param settle_steps: physics budget for the final settling.
+    :return: names of the objects left in the workspace.
+    """
+    for index, obj in enumerate(spec.objects):
+        _place(sim, obj, _object_name(index, obj.shape))
+        sim.settle(max_steps=steps_per_object)
+    sim.settle(max_steps=settle_steps)
+    remove_objects_outside(sim, bounds)
+    return sim.object_names

@@ -1,0 +1,63 @@
+"""The physical world of the paper in one object: simulator, Panda, camera rig, heightmap grid."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from sb3_pushgrasp.sim.cameras import CameraConfig, CameraImage, capture_heightmap, make_rig
+from sb3_pushgrasp.sim.panda import Panda
+from sb3_pushgrasp.sim.scenes import SceneSpec, build_scene
+from sb3_pushgrasp.sim.simulator import Simulator
+from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, Heightmap, HeightmapGrid, WorkspaceBounds
+
+__all__ = ["Tabletop"]
+
+
+class Tabletop:
+    """A Panda over a table with a camera rig looking at the workspace.
+
+    :param cameras: rig name (``"dual"``, ``"single"``, ``"top"``) or a list of ``CameraConfig``.
+    :param heightmap_size: heightmap pixels per side.
+    :param camera_image_size: ``(width, height)`` for a named rig.
+    :param mode: simulator mode, ``"direct"`` or ``"gui"``.
+    """
+
+    def __init__(self, cameras: str | Sequence[CameraConfig] = "dual", heightmap_size: int = 224,
+                 camera_image_size: tuple[int, int] = (640, 480), bounds: WorkspaceBounds = DEFAULT_BOUNDS,
+                 mode: str = "direct") -> None:
+        if isinstance(cameras, str):
+            self.cameras = make_rig(cameras, bounds, camera_image_size)
+        else:
+            self.cameras = list(cameras)
+            if not self.cameras or not all(isinstance(c, CameraConfig) for c in self.cameras):
+                raise ValueError(f"cameras must be a rig name or a non-empty list of CameraConfig, got {cameras!r}")
+        self.bounds = bounds
+        self.grid = HeightmapGrid(bounds, heightmap_size)
+        self.sim = Simulator(mode)
+        self.robot = Panda(self.sim)
+
+    def clear_objects(self) -> None:
+        """Remove every scene object."""
+        for name in self.sim.object_names:
+            self.sim.remove_body(name)
+
+    def load_scene(self, spec: SceneSpec) -> list[str]:
+        """Replace the scene with ``spec``, settled, arm at home; names of the objects kept."""
+        self.clear_objects()
+        self.robot.home()
+        return build_scene(self.sim, spec, self.bounds)
+
+    def observe(self, rng: np.random.Generator | None = None) -> tuple[Heightmap, list[CameraImage]]:
+        """Capture every camera and fuse: the heightmap and the raw images."""
+        return capture_heightmap(self.sim, self.cameras, self.grid, rng)
+
+    def close(self) -> None:
+        self.sim.close()
+
+    def __enter__(self) -> Tabletop:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

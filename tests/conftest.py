@@ -1,0 +1,27 @@
+"""Shared fixtures: tiny PyBullet worlds, headless."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sb3_pushgrasp.sim.objects import create_object
+from sb3_pushgrasp.sim.tabletop import Tabletop
+
+SMALL_IMAGE = (320, 240)
+
+
+@pytest.fixture
+def table():
+    """Dual rig, small cameras, 112 x 112 heightmap (4 mm per pixel)."""
+    with Tabletop("dual", heightmap_size=112, camera_image_size=SMALL_IMAGE) as world:
+        yield world
+
+
+def add_object(world: Tabletop, name: str, shape: str, x: float, y: float, yaw: float = 0.0) -> int:
+    """Put a catalogue shape on the table at (x, y) and let it settle; returns its body id."""
+    orientation = np.array(world.sim.client.getQuaternionFromEuler([0.0, 0.0, yaw]))
+    body = create_object(world.sim.client, shape, np.array([x, y, 0.0005]), orientation)
+    world.sim.add_body(name, body, is_object=True)
+    world.sim.settle(max_steps=240)
+    return body

@@ -1,0 +1,172 @@
+"""PyBullet world: clients, settling, cameras and fusion, primitives (headless, small sizes)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import SMALL_IMAGE, add_object
+from sb3_pushgrasp.sim.cameras import CameraConfig, capture, make_rig
+from sb3_pushgrasp.sim.objects import create_object
+from sb3_pushgrasp.sim.primitives import grasp, push
+from sb3_pushgrasp.sim.scenes import build_scene, generate_scene
+from sb3_pushgrasp.sim.simulator import Simulator
+from sb3_pushgrasp.sim.tabletop import Tabletop
+from sb3_pushgrasp.vision.heightmap import HeightmapGrid
+
+
+def test_two_simulators_do_not_share_bodies():
+    with Simulator() as first, Simulator() as second:
+        body = create_object(first.client, "cube", np.array([0.5, 0.0, 0.0]), np.array([0, 0, 0, 1.0]))
+        first.add_body("cube", body, is_object=True)
+        assert first.object_names == ["cube"] and second.object_names == []
+        assert first.client.getNumBodies() == second.client.getNumBodies() + 1
+        with pytest.raises(ValueError, match="no body named 'cube'"):
+            second.body("cube")
+
+
+def test_settle_is_bounded_in_steps():
+    with Simulator() as sim:
+        body = create_object(sim.client, "cube", np.array([0.5, 0.0, 0.3]), np.array([0, 0, 0, 1.0]))
+        sim.add_body("cube", body, is_object=True)
+        falling = sim.settle(max_steps=24)
+        assert falling.steps == 24 and not falling.at_rest
+        rested = sim.settle(max_steps=2000)
+        assert rested.at_rest and rested.steps < 2000
+        assert sim.pose("cube")[0][2] == pytest.approx(0.02, abs=2e-3)
+
+
+def test_cube_appears_at_its_pixels_with_its_height():
+    """One 4 cm cube in the fused map at the paper profile (2 mm pixels): +-1 px and +-3 mm."""
+    with Tabletop("dual", heightmap_size=224, camera_image_size=(640, 480)) as world:
+        x, y = 0.43, 0.07
+        add_object(world, "cube", "cube", x, y)
+        heightmap, _ = world.observe()
+        occupied = heightmap.height > 0.01
+        rows, cols = np.nonzero(occupied)
+        low_row, low_col = world.grid.world_to_pixel(x - 0.02, y - 0.02)
+        high_row, high_col = world.grid.world_to_pixel(x + 0.02 - 1e-9, y + 0.02 - 1e-9)
+        assert abs(rows.min() - low_row) <= 1 and abs(rows.max() - high_row) <= 1
+        assert abs(cols.min() - low_col) <= 1 and abs(cols.max() - high_col) <= 1
+        inner = heightmap.height[low_row + 1:high_row, low_col + 1:high_col]
+        np.testing.assert_allclose(inner, 0.04, atol=0.003)
+
+
+def test_arm_at_home_is_out_of_view():
+    with Tabletop("dual", heightmap_size=112, camera_image_size=SMALL_IMAGE) as world:
+        with_arm, _ = world.observe()
+        world.sim.client.resetBasePositionAndOrientation(world.robot.body, [0, 5.0, 0], [0, 0, 0, 1])
+        without_arm, _ = world.observe()
+        np.testing.assert_array_equal(with_arm.height, without_arm.height)
+
+
+def test_rigs_see_the_whole_workspace_from_outside():
+    for camera in make_rig("dual") + make_rig("single"):
+        x, y, _ = camera.position
+        assert not (0.276 <= x <= 0.724 and -0.224 <= y <= 0.224), camera.name
+    with Tabletop("dual", heightmap_size=112, camera_image_size=SMALL_IMAGE) as world:
+        assert world.observe()[0].seen.all()
+
+
+def test_dual_view_misses_less_than_single_view_on_gathering():
+    spec = generate_scene("gathering", np.random.default_rng(3), num_objects=10)
+    ratios = {}
+    maps = {}
+    for rig in ("top", "dual", "single"):
+        with Tabletop(rig, heightmap_size=112, camera_image_size=SMALL_IMAGE) as world:
+            world.load_scene(spec)
+            maps[rig] = world.observe()[0]
+    occupied = maps["top"].height > 0.01
+    for rig in ("dual", "single"):
+        ratios[rig] = float((~maps[rig].seen & occupied).sum() / occupied.sum())
+    print(f"occupied pixels left empty: dual {ratios['dual']:.3f}, single {ratios['single']:.3f}")
+    assert ratios["single"] > ratios["dual"] + 0.02
+    assert ratios["dual"] < 0.05
+
+
+def test_depth_noise_needs_rng_and_changes_depth():
+    camera = make_rig("top", image_size=(64, 48))[0]
+    noisy = CameraConfig(camera.position, camera.target, camera.up, camera.fov_deg, (64, 48), depth_noise=0.002)
+    with Simulator() as sim:
+        with pytest.raises(ValueError, match="needs an rng"):
+            capture(sim, noisy)
+        clean = capture(sim, camera).depth
+        rough = capture(sim, noisy, np.random.default_rng(0)).depth
+    assert 0.001 < float(np.std(rough - clean)) < 0.003
+
+
+@pytest.mark.parametrize("shape", ["cube", "cylinder", "hex_prism"])
+def test_grasp_isolated_object_succeeds_and_removes_it(table, shape):
+    add_object(table, "target", shape, 0.5, -0.05, yaw=0.3)
+    top = table.sim.aabb("target")[1][2]
+    result = grasp(table.robot, 0.5, -0.05, max(top - 0.03, 0.005), 0.3)
+    assert result.executed and result.success, result
+    assert result.object_name == "target" and not table.sim.has_body("target")
+
+
+def test_grasp_on_empty_table_fails(table):
+    result = grasp(table.robot, 0.6, 0.1, 0.01, 0.0)
+    assert result.executed and not result.success and result.object_name is None
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_push_moves_cube_along_angle(table, k):
+    angle = 2 * math.pi * k / 4 + math.pi / 8
+    distance = 0.05
+    add_object(table, "cube", "cube", 0.5, 0.0)
+    start, _ = table.sim.pose("cube")
+    direction = np.array([math.cos(angle), math.sin(angle)])
+    push_start = start[:2] - 0.04 * direction
+    result = push(table.robot, float(push_start[0]), float(push_start[1]), 0.01, angle, distance)
+    table.sim.settle()
+    moved = table.sim.pose("cube")[0][:2] - start[:2]
+    along = float(moved @ direction)
+    across = float(abs(moved @ np.array([-direction[1], direction[0]])))
+    assert result.executed, result
+    assert 0.6 * distance < along < 1.4 * distance, moved
+    assert across < 0.4 * distance, moved
+
+
+def test_scene_generators_keep_objects_in_workspace():
+    for scenario in ("random", "gathering", "covering", "3U+3K"):
+        spec = generate_scene(scenario, np.random.default_rng(11), num_objects=8)
+        with Simulator() as sim:
+            names = build_scene(sim, spec)
+            assert len(names) >= len(spec.objects) - 1, scenario
+            for name in names:
+                position, _ = sim.pose(name)
+                assert 0.276 <= position[0] <= 0.724 and -0.224 <= position[1] <= 0.224, (scenario, name)
+
+
+def test_covering_puts_objects_on_top_of_others():
+    spec = generate_scene("covering", np.random.default_rng(5), num_objects=8)
+    with Simulator() as sim:
+        names = build_scene(sim, spec)
+        lifted = [name for name in names if sim.aabb(name)[0][2] > 0.015]
+    assert lifted, "no object rests on another"
+
+
+def test_same_seed_same_poses():
+    poses = []
+    for _ in range(2):
+        spec = generate_scene("random", np.random.default_rng(42), num_objects=6)
+        with Simulator() as sim:
+            names = build_scene(sim, spec)
+            poses.append(np.array([sim.pose(name)[0] for name in names]))
+    np.testing.assert_array_equal(poses[0], poses[1])
+
+
+def test_primitive_targets_outside_workspace_or_nan(table):
+    with pytest.raises(ValueError, match="outside the workspace"):
+        grasp(table.robot, 0.9, 0.0, 0.02, 0.0)
+    with pytest.raises(ValueError, match="finite"):
+        push(table.robot, float("nan"), 0.0, 0.02, 0.0)
+    with pytest.raises(ValueError, match="push distance"):
+        push(table.robot, 0.5, 0.0, 0.02, 0.0, distance=-0.1)
+
+
+def test_heightmap_grid_matches_profile(table):
+    assert isinstance(table.grid, HeightmapGrid) and table.grid.size == 112
+    assert table.grid.resolution == pytest.approx(0.004)
