@@ -39,17 +39,29 @@ class Simulator:
             raise ValueError(f"time_step must be > 0 seconds, got {time_step!r}")
         self.mode = mode
         self.time_step = time_step
+        self.solver_iterations = solver_iterations
         self.client = bullet_client.BulletClient(connection_mode=CONNECTION_MODES[mode])
-        self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
-        self.client.setGravity(0.0, 0.0, -9.81)
-        self.client.setTimeStep(time_step)
-        self.client.setPhysicsEngineParameter(numSolverIterations=solver_iterations)
         if mode == "gui":
             self.client.configureDebugVisualizer(self.client.COV_ENABLE_GUI, 0)
         self._bodies: dict[str, int] = {}
         self._objects: set[str] = set()
         self._closed = False
+        self._configure()
+
+    def _configure(self) -> None:
+        self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
+        self.client.setGravity(0.0, 0.0, -9.81)
+        self.client.setTimeStep(self.time_step)
+        self.client.setPhysicsEngineParameter(numSolverIterations=self.solver_iterations, deterministicOverlappingPairs=1)
         self._add_table()
+
+    def reset(self) -> None:
+        """Empty the world and rebuild the table, as if new: the same commands then give the same
+        results bit for bit. Bodies added before (the robot too) are gone and must be added again."""
+        self.client.resetSimulation()
+        self._bodies.clear()
+        self._objects.clear()
+        self._configure()
 
     # -- bodies ---------------------------------------------------------------------------------
     def _add_table(self) -> None:

@@ -38,15 +38,13 @@ class Tabletop:
         self.sim = Simulator(mode)
         self.robot = Panda(self.sim)
 
-    def clear_objects(self) -> None:
-        """Remove every scene object."""
-        for name in self.sim.object_names:
-            self.sim.remove_body(name)
-
     def load_scene(self, spec: SceneSpec) -> list[str]:
-        """Replace the scene with ``spec``, settled, arm at home; names of the objects kept."""
-        self.clear_objects()
-        self.robot.home()
+        """Rebuild the world with ``spec``, settled, arm at home; names of the objects kept.
+
+        The world is rebuilt from nothing, so a spec always gives the same scene.
+        """
+        self.sim.reset()
+        self.robot = Panda(self.sim)
         return build_scene(self.sim, spec, self.bounds)
 
     def observe(self, rng: np.random.Generator | None = None) -> tuple[Heightmap, list[CameraImage]]:

@@ -1,0 +1,224 @@
+"""PushGraspEnv: a Panda pushes and grasps blocks seen through fused RGB-D heightmaps.
+
+``step()`` reads as the sequence of DESIGN §10: decode, execute, settle, observe, measure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from sb3_pushgrasp.actions import ActionCodec, DecodedAction
+from sb3_pushgrasp.sim.cameras import CameraConfig, capture
+from sb3_pushgrasp.sim.primitives import grasp, push
+from sb3_pushgrasp.sim.scenes import generate_scene, remove_objects_outside
+from sb3_pushgrasp.sim.tabletop import Tabletop
+from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, Heightmap, WorkspaceBounds
+
+__all__ = ["PushGraspEnv", "change_threshold_pixels"]
+
+OCCUPIED_HEIGHT = 0.01  # metres: a pixel higher than this holds an object
+CHANGE_HEIGHT = 0.01  # metres: a pixel whose height moved more than this changed
+GRASP_DEPTH = 0.03  # grasp this far below the local surface, metres
+MIN_GRASP_Z = 0.01  # never lower than this above the table (fingertips just clear it), metres
+PUSH_CLEARANCE = 0.01  # push this far above the local support surface, metres
+RENDER_SIZE = (480, 360)
+
+
+def change_threshold_pixels(heightmap_size: int) -> int:
+    """Changed pixels that count as 'the scene changed': 300 at 224 x 224, scaled by area."""
+    return max(1, round(300 * (heightmap_size / 224) ** 2))
+
+
+class PushGraspEnv(gym.Env):
+    """Clutter on a table, a Panda that pushes or grasps at a heightmap pixel and angle.
+
+    Observation: ``Dict(color=Box(0, 255, (3, S, S), uint8), height=Box(0, z_max, (1, S, S)))``,
+    heights in metres above the table, 0 where no camera saw. Action: ``Discrete(P * R * S * S)``
+    in :class:`~sb3_pushgrasp.actions.ActionCodec` order. Reward: 1 for a successful grasp, else 0
+    (wrap with :class:`~sb3_pushgrasp.envs.wrappers.PiecewiseReward` for the paper's reward).
+
+    :param heightmap_size: S, heightmap pixels per side (224: 2 mm, 112: 4 mm).
+    :param num_rotations: R, push / grasp angles ``2 pi r / R``.
+    :param primitives: ``("push", "grasp")`` or ``("grasp",)``.
+    :param cameras: ``"dual"``, ``"single"`` or a list of :class:`CameraConfig`.
+    :param camera_image_size: ``(width, height)`` of each camera of a named rig.
+    :param scenario: ``"random"``, ``"gathering"``, ``"covering"``, a mix like ``"3U+3K"`` or a scene file.
+    :param num_objects: objects placed per episode for the generated scenarios.
+    :param object_set: shape names or object files to draw from (default: the known shapes).
+    :param push_distance: push length, metres.
+    :param max_steps: actions per episode before truncation (default: 5 per placed object).
+    :param max_no_change: truncate after this many consecutive actions that changed nothing.
+    :param render_mode: ``None``, ``"rgb_array"`` (an oblique view for videos) or ``"human"`` (PyBullet GUI).
+    :param height_dtype: ``"float32"`` or ``"float16"`` for the height observation.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 2}  # noqa: RUF012
+
+    def __init__(
+        self,
+        heightmap_size: int = 224,
+        num_rotations: int = 16,
+        primitives: Sequence[str] = ("push", "grasp"),
+        cameras: str | Sequence[CameraConfig] = "dual",
+        camera_image_size: tuple[int, int] = (640, 480),
+        scenario: str = "random",
+        num_objects: int = 10,
+        object_set: Sequence[str] | None = None,
+        push_distance: float = 0.05,
+        max_steps: int | None = None,
+        max_no_change: int = 10,
+        render_mode: str | None = None,
+        height_dtype: str = "float32",
+        bounds: WorkspaceBounds = DEFAULT_BOUNDS,
+    ) -> None:
+        super().__init__()
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"unknown render_mode {render_mode!r}; allowed: None, 'rgb_array', 'human'")
+        if isinstance(cameras, str) and cameras not in ("dual", "single"):
+            raise ValueError(f"unknown camera rig {cameras!r}; allowed: 'dual', 'single', or a list of CameraConfig")
+        if height_dtype not in ("float32", "float16"):
+            raise ValueError(f"height_dtype must be 'float32' or 'float16', got {height_dtype!r}")
+        for name, value in (("max_no_change", max_no_change), ("max_steps", max_steps)):
+            if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+                raise ValueError(f"{name} must be a positive integer or None, got {value!r}")
+        if not (isinstance(push_distance, (int, float)) and 0 < push_distance <= 0.3):
+            raise ValueError(f"push_distance must be in (0, 0.3] m, got {push_distance!r}")
+        self.codec = ActionCodec(primitives, num_rotations, heightmap_size, heightmap_size)
+        # Checks scenario and object names now rather than at the first reset.
+        generate_scene(scenario, np.random.default_rng(0), num_objects, object_set, bounds)
+        self.scenario = scenario
+        self.num_objects = num_objects
+        self.object_set = list(object_set) if object_set is not None else None
+        self.push_distance = float(push_distance)
+        self.max_steps = max_steps
+        self.max_no_change = max_no_change
+        self.render_mode = render_mode
+        self.change_threshold = change_threshold_pixels(heightmap_size)
+        self.world = Tabletop(cameras, heightmap_size, camera_image_size, bounds,
+                              mode="gui" if render_mode == "human" else "direct")
+        size, z_range = heightmap_size, bounds.z[1] - bounds.z[0]
+        self.observation_space = spaces.Dict({
+            "color": spaces.Box(0, 255, (3, size, size), np.uint8),
+            "height": spaces.Box(0.0, z_range, (1, size, size), np.dtype(height_dtype)),
+        })
+        self.action_space = spaces.Discrete(self.codec.n)
+        self._heightmap: Heightmap | None = None
+        self._episode_limit = 0
+        self._placed = self._grasped = self._out = self._steps = self._no_change = 0
+
+    # -- Gymnasium API --------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
+        super().reset(seed=seed)
+        spec = generate_scene(self.scenario, self.np_random, self.num_objects, self.object_set, self.world.bounds)
+        placed = self.world.load_scene(spec)
+        self._placed = len(placed)
+        self._grasped = 0
+        self._out = 0
+        self._steps = 0
+        self._no_change = 0
+        self._episode_limit = self.max_steps if self.max_steps is not None else max(5 * len(spec.objects), 1)
+        self._heightmap = self.world.observe()[0]
+        return self._observation(), self._counts()
+
+    def step(self, action: object) -> tuple[dict, float, bool, bool, dict]:
+        if self._heightmap is None:
+            raise RuntimeError("call reset() before step()")
+        decoded = self.codec.decode(action)  # ValueError before anything changes
+        before = self._heightmap
+        position = self.target_position(decoded)
+        if decoded.primitive == "grasp":
+            result = grasp(self.world.robot, *position, self.codec.angle(decoded.rotation), self.world.bounds)
+            success, grasped = result.success, result.object_name
+        else:
+            result = push(self.world.robot, *position, self.codec.angle(decoded.rotation), self.push_distance,
+                          self.world.bounds)
+            success, grasped = None, None
+        self.world.sim.settle(max_steps=240)
+        self._out += len(remove_objects_outside(self.world.sim, self.world.bounds))
+        self._grasped += int(bool(success))
+        self._heightmap = self.world.observe()[0]
+        changed, ratio = self._change(before.height, self._heightmap.height)
+        self._steps += 1
+        self._no_change = 0 if (success or changed >= self.change_threshold) else self._no_change + 1
+        info = {
+            "primitive": decoded.primitive,
+            "rotation": decoded.rotation,
+            "pixel": (decoded.row, decoded.col),
+            "position": position,
+            "executed": result.executed,
+            "grasp_success": success,
+            "grasped_shape": self._shape_of(grasped),
+            "change_ratio": ratio,
+            "changed_pixels": changed,
+            **self._counts(),
+        }
+        terminated = info["objects_remaining"] == 0
+        truncated = not terminated and (self._steps >= self._episode_limit or self._no_change >= self.max_no_change)
+        return self._observation(), float(bool(success)), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        """``"rgb_array"``: an oblique RGB view ``(360, 480, 3)`` uint8 of the table and the arm."""
+        if self.render_mode != "rgb_array":
+            return None
+        cx, cy, _ = self.world.bounds.center
+        view = CameraConfig(position=(cx + 0.55, cy - 0.55, 0.6), target=(cx - 0.05, cy, 0.05), fov_deg=50.0,
+                            image_size=RENDER_SIZE, name="render")
+        return capture(self.world.sim, view).rgb
+
+    def close(self) -> None:
+        self.world.close()
+
+    # -- parts of a step ------------------------------------------------------------------------
+    def target_position(self, action: DecodedAction) -> tuple[float, float, float]:
+        """World target (metres) of a decoded action: pixel centre, z from the height map (DESIGN §3)."""
+        assert self._heightmap is not None
+        x, y = self.world.grid.pixel_to_world(action.row, action.col)
+        surface = float(self._heightmap.height[action.row, action.col])
+        if action.primitive == "grasp":
+            z = max(surface - GRASP_DEPTH, MIN_GRASP_Z)
+        else:
+            z = surface + PUSH_CLEARANCE
+        z = min(z, self.world.bounds.z[1] - 0.05)
+        return float(x), float(y), self.world.bounds.z[0] + z
+
+    @staticmethod
+    def _change(before: np.ndarray, after: np.ndarray) -> tuple[int, float]:
+        """Changed pixels (height moved > 1 cm) and tau = changed / occupied before, in [0, 1]."""
+        changed = int(np.count_nonzero(np.abs(after - before) > CHANGE_HEIGHT))
+        occupied = int(np.count_nonzero(before > OCCUPIED_HEIGHT))
+        ratio = 0.0 if occupied == 0 else min(1.0, changed / occupied)
+        return changed, ratio
+
+    def _shape_of(self, name: str | None) -> str | None:
+        return None if name is None else name.split("_", 1)[1]
+
+    def _counts(self) -> dict[str, int]:
+        return {
+            "num_objects": self._placed,
+            "objects_remaining": len(self.world.sim.object_names),
+            "objects_grasped": self._grasped,
+            "objects_out": self._out,
+        }
+
+    def _observation(self) -> dict[str, np.ndarray]:
+        assert self._heightmap is not None
+        height_dtype = self.observation_space["height"].dtype
+        return {
+            "color": np.ascontiguousarray(self._heightmap.color.transpose(2, 0, 1)),
+            "height": self._heightmap.height[None].astype(height_dtype),
+        }
+
+    @property
+    def heightmap(self) -> Heightmap | None:
+        """The latest fused heightmap (HWC colour, metres), or None before ``reset``."""
+        return self._heightmap
+
+    def __repr__(self) -> str:
+        size = self.codec.height
+        return (f"PushGraspEnv({size}x{size}, R={self.codec.num_rotations}, primitives={self.codec.primitives}, "
+                f"{len(self.world.cameras)} camera(s), scenario={self.scenario!r})")

@@ -1,0 +1,45 @@
+"""The registered env ids: the paper's method and its three ablations (Fig. 5)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+
+from sb3_pushgrasp.envs.push_grasp_env import PushGraspEnv
+from sb3_pushgrasp.envs.wrappers import ChangeReward, PiecewiseReward
+
+__all__ = ["ENV_IDS", "make_push_grasp_env", "register_envs"]
+
+REWARDS = ("piecewise", "change", "task")
+
+ENV_IDS: dict[str, dict[str, Any]] = {
+    "PushGrasp-v0": {"cameras": "dual", "primitives": ("push", "grasp"), "reward": "piecewise"},
+    "PushGraspSingleView-v0": {"cameras": "single", "primitives": ("push", "grasp"), "reward": "piecewise"},
+    "GraspOnly-v0": {"cameras": "dual", "primitives": ("grasp",), "reward": "piecewise"},
+    "PushGraspSingleReward-v0": {"cameras": "dual", "primitives": ("push", "grasp"), "reward": "change"},
+}
+
+
+def make_push_grasp_env(reward: str = "piecewise", **kwargs: Any) -> gym.Env:
+    """A :class:`PushGraspEnv` with a reward wrapper.
+
+    :param reward: ``"piecewise"`` (the paper's), ``"change"`` (the traditional single reward) or
+        ``"task"`` (the env's own: 1 per successful grasp).
+    :param kwargs: :class:`PushGraspEnv` keyword arguments.
+    """
+    if reward not in REWARDS:
+        raise ValueError(f"unknown reward {reward!r}; allowed: {', '.join(REWARDS)}")
+    env: gym.Env = PushGraspEnv(**kwargs)
+    if reward == "piecewise":
+        env = PiecewiseReward(env)
+    elif reward == "change":
+        env = ChangeReward(env)
+    return env
+
+
+def register_envs() -> None:
+    """Register every id in :data:`ENV_IDS` (once; importing ``sb3_pushgrasp`` does it)."""
+    for env_id, kwargs in ENV_IDS.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point="sb3_pushgrasp.envs.registration:make_push_grasp_env", kwargs=dict(kwargs))

@@ -1,0 +1,82 @@
+"""Reward shaping from the info contract (DESIGN §5-§6): works on any env that keeps it."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+
+__all__ = ["DEFAULT_BANDS", "ChangeReward", "PiecewiseReward"]
+
+# (low, high, reward) on the rate of pixel change tau; the last band includes its upper bound.
+DEFAULT_BANDS: tuple[tuple[float, float, float], ...] = ((0.10, 0.24, 0.3), (0.24, 0.40, 0.5), (0.40, 1.00, 0.7))
+
+
+class PiecewiseReward(gym.Wrapper):
+    """The paper's piecewise reward.
+
+    Grasp: ``grasp_success`` (+1) or ``grasp_failure`` (-1). Push: the reward of the band
+    ``[low, high)`` that holds ``info["change_ratio"]`` (the last band closed at ``high``),
+    otherwise ``push_otherwise`` (-0.1).
+
+    :param bands: ``(low, high, reward)`` triples, sorted and not overlapping.
+    """
+
+    def __init__(self, env: gym.Env, bands: Sequence[tuple[float, float, float]] = DEFAULT_BANDS,
+                 grasp_success: float = 1.0, grasp_failure: float = -1.0, push_otherwise: float = -0.1) -> None:
+        super().__init__(env)
+        bands = tuple((float(lo), float(hi), float(r)) for lo, hi, r in bands)
+        for (lo, hi, _), following in zip(bands, (*bands[1:], None), strict=True):
+            if not lo < hi or (following is not None and following[0] < hi):
+                raise ValueError(f"bands must be sorted, non-overlapping (low < high) triples, got {bands!r}")
+        self.bands = bands
+        self.grasp_success = grasp_success
+        self.grasp_failure = grasp_failure
+        self.push_otherwise = push_otherwise
+
+    def reward(self, info: dict[str, Any]) -> float:
+        """The shaped reward of one step's ``info``."""
+        if info["primitive"] == "grasp":
+            return self.grasp_success if info["grasp_success"] else self.grasp_failure
+        tau = float(info["change_ratio"])
+        for index, (low, high, value) in enumerate(self.bands):
+            last = index == len(self.bands) - 1
+            if low <= tau < high or (last and tau == high):
+                return value
+        return self.push_otherwise
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        observation, _, terminated, truncated, info = self.env.step(action)
+        return observation, self.reward(info), terminated, truncated, info
+
+
+class ChangeReward(gym.Wrapper):
+    """The traditional single reward: a successful grasp 1; a push that changed the scene 0.5; else 0.
+
+    :param change_threshold: changed pixels that count as a change (default: 300 at 224 x 224,
+        scaled with the heightmap area read from the observation space).
+    """
+
+    def __init__(self, env: gym.Env, grasp_reward: float = 1.0, push_reward: float = 0.5,
+                 change_threshold: int | None = None) -> None:
+        super().__init__(env)
+        if change_threshold is None:
+            from sb3_pushgrasp.envs.push_grasp_env import change_threshold_pixels
+
+            size = env.observation_space["height"].shape[-1]  # type: ignore[index]
+            change_threshold = change_threshold_pixels(size)
+        if change_threshold < 1:
+            raise ValueError(f"change_threshold must be >= 1 pixel, got {change_threshold!r}")
+        self.change_threshold = change_threshold
+        self.grasp_reward = grasp_reward
+        self.push_reward = push_reward
+
+    def reward(self, info: dict[str, Any]) -> float:
+        if info["primitive"] == "grasp":
+            return self.grasp_reward if info["grasp_success"] else 0.0
+        return self.push_reward if info["changed_pixels"] > self.change_threshold else 0.0
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        observation, _, terminated, truncated, info = self.env.step(action)
+        return observation, self.reward(info), terminated, truncated, info
