@@ -55,11 +55,14 @@ def test_cube_appears_at_its_pixels_with_its_height():
 
 
 def test_arm_at_home_is_out_of_view():
-    with Tabletop("dual", heightmap_size=112, camera_image_size=SMALL_IMAGE) as world:
-        with_arm, _ = world.observe()
+    with Tabletop("dual", heightmap_size=224, camera_image_size=(640, 480)) as world:
+        with_arm, images = world.observe(hide_robot=False)
+        hidden, hidden_images = world.observe()  # the default hides the arm while rendering
         world.sim.client.resetBasePositionAndOrientation(world.robot.body, [0, 5.0, 0], [0, 0, 0, 1])
-        without_arm, _ = world.observe()
+        without_arm, _ = world.observe(hide_robot=False)
         np.testing.assert_array_equal(with_arm.height, without_arm.height)
+        np.testing.assert_array_equal(hidden.color, without_arm.color)
+        assert not np.array_equal(images[0].rgb, hidden_images[0].rgb)  # the arm is in the picture, not the workspace
 
 
 def test_rigs_see_the_whole_workspace_from_outside():

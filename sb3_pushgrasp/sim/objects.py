@@ -287,4 +287,6 @@ def create_object(
     for link in range(-1, client.getNumJoints(body)):  # type: ignore[attr-defined]
         client.changeDynamics(body, link, lateralFriction=lateral_friction, spinningFriction=0.001,  # type: ignore[attr-defined]
                               rollingFriction=0.0001)
+    # Objects at rest sleep (contact wakes them): resting clutter then costs almost no solver time.
+    client.changeDynamics(body, -1, activationState=client.ACTIVATION_STATE_ENABLE_SLEEPING)  # type: ignore[attr-defined]
     return body

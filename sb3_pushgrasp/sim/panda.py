@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,13 +60,25 @@ class Panda:
         self.client = sim.client
         self.name = name
         self.finger_force = finger_force
-        self.body = self.client.loadURDF("franka_panda/panda.urdf", basePosition=base_position, useFixedBase=True,
-                                         flags=self.client.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS)
+        # No self-collision: the arm only moves vertically over the table, and the checks cost physics time.
+        self.body = self.client.loadURDF("franka_panda/panda.urdf", basePosition=base_position, useFixedBase=True)
         sim.add_body(name, self.body)
         for finger in FINGER_JOINTS:
             self.client.changeDynamics(self.body, finger, lateralFriction=1.5, spinningFriction=0.01)
         self._finger_target = FINGER_OPEN
+        self._colors = {shape[1]: shape[7] for shape in self.client.getVisualShapeData(self.body)}
         self.home()
+
+    @contextmanager
+    def hidden(self) -> Iterator[None]:
+        """Make the arm invisible to cameras inside the block (it keeps colliding)."""
+        for link in self._colors:
+            self.client.changeVisualShape(self.body, link, rgbaColor=(0, 0, 0, 0))
+        try:
+            yield
+        finally:
+            for link, color in self._colors.items():
+                self.client.changeVisualShape(self.body, link, rgbaColor=color)
 
     # -- state ----------------------------------------------------------------------------------
     def joint_positions(self) -> np.ndarray:

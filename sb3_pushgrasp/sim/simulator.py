@@ -32,7 +32,7 @@ class Simulator:
 
     TABLE_NAME = "table"
 
-    def __init__(self, mode: str = "direct", time_step: float = 1.0 / 240.0, solver_iterations: int = 50) -> None:
+    def __init__(self, mode: str = "direct", time_step: float = 1.0 / 240.0, solver_iterations: int = 20) -> None:
         if mode not in CONNECTION_MODES:
             raise ValueError(f"unknown simulator mode {mode!r}; allowed: {', '.join(CONNECTION_MODES)}")
         if not (time_step > 0):

@@ -47,9 +47,16 @@ class Tabletop:
         self.robot = Panda(self.sim)
         return build_scene(self.sim, spec, self.bounds)
 
-    def observe(self, rng: np.random.Generator | None = None) -> tuple[Heightmap, list[CameraImage]]:
-        """Capture every camera and fuse: the heightmap and the raw images."""
-        return capture_heightmap(self.sim, self.cameras, self.grid, rng)
+    def observe(self, rng: np.random.Generator | None = None, hide_robot: bool = True) -> tuple[Heightmap, list[CameraImage]]:
+        """Capture every camera and fuse: the heightmap and the raw images.
+
+        :param hide_robot: render without the arm. At home it is out of the cameras' view of the
+            workspace (a test pins this), so hiding changes no heightmap pixel and halves render time.
+        """
+        if not hide_robot:
+            return capture_heightmap(self.sim, self.cameras, self.grid, rng)
+        with self.robot.hidden():
+            return capture_heightmap(self.sim, self.cameras, self.grid, rng)
 
     def close(self) -> None:
         self.sim.close()
