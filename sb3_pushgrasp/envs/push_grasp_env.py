@@ -107,6 +107,7 @@ class PushGraspEnv(gym.Env):
             "height": spaces.Box(0.0, z_range, (1, size, size), np.dtype(height_dtype)),
         })
         self.action_space = spaces.Discrete(self.codec.n)
+        self._height_dtype = np.dtype(height_dtype)
         self._heightmap: Heightmap | None = None
         self._episode_limit = 0
         self._placed = self._grasped = self._out = self._steps = self._no_change = 0
@@ -131,13 +132,7 @@ class PushGraspEnv(gym.Env):
         decoded = self.codec.decode(action)  # ValueError before anything changes
         before = self._heightmap
         position = self.target_position(decoded)
-        if decoded.primitive == "grasp":
-            result = grasp(self.world.robot, *position, self.codec.angle(decoded.rotation), self.world.bounds)
-            success, grasped = result.success, result.object_name
-        else:
-            result = push(self.world.robot, *position, self.codec.angle(decoded.rotation), self.push_distance,
-                          self.world.bounds)
-            success, grasped = None, None
+        executed, success, grasped = self._execute(decoded, position)
         self.world.sim.settle(max_steps=240)
         self._out += len(remove_objects_outside(self.world.sim, self.world.bounds))
         self._grasped += int(bool(success))
@@ -150,7 +145,7 @@ class PushGraspEnv(gym.Env):
             "rotation": decoded.rotation,
             "pixel": (decoded.row, decoded.col),
             "position": position,
-            "executed": result.executed,
+            "executed": executed,
             "grasp_success": success,
             "grasped_shape": self._shape_of(grasped),
             "change_ratio": ratio,
@@ -186,6 +181,15 @@ class PushGraspEnv(gym.Env):
         z = min(z, self.world.bounds.z[1] - 0.05)
         return float(x), float(y), self.world.bounds.z[0] + z
 
+    def _execute(self, action: DecodedAction, position: tuple[float, float, float]) -> tuple[bool, bool | None, str | None]:
+        """Run the primitive: ``(executed, grasp_success or None for pushes, grasped object name)``."""
+        angle = self.codec.angle(action.rotation)
+        if action.primitive == "grasp":
+            grasped = grasp(self.world.robot, *position, angle, self.world.bounds)
+            return grasped.executed, grasped.success, grasped.object_name
+        pushed = push(self.world.robot, *position, angle, self.push_distance, self.world.bounds)
+        return pushed.executed, None, None
+
     @staticmethod
     def _change(before: np.ndarray, after: np.ndarray) -> tuple[int, float]:
         """Changed pixels (height moved > 1 cm) and tau = changed / occupied before, in [0, 1]."""
@@ -207,7 +211,7 @@ class PushGraspEnv(gym.Env):
 
     def _observation(self) -> dict[str, np.ndarray]:
         assert self._heightmap is not None
-        height_dtype = self.observation_space["height"].dtype
+        height_dtype = self._height_dtype
         return {
             "color": np.ascontiguousarray(self._heightmap.color.transpose(2, 0, 1)),
             "height": self._heightmap.height[None].astype(height_dtype),
