@@ -24,6 +24,14 @@ def one_object_scene(tmp_path, shape="cube", x=0.5, y=0.0, count=1) -> str:
     return str(path)
 
 
+def grasp_lone_cube(tmp_path, rotation: int) -> tuple[PushGraspEnv, tuple]:
+    """A 64 x 64 env with one cube at (0.5, 0); one grasp at the cube's pixel. Returns env and step result."""
+    env = PushGraspEnv(heightmap_size=64, num_rotations=4, camera_image_size=(160, 120), scenario=one_object_scene(tmp_path))
+    env.reset(seed=0)
+    row, col = env.world.grid.world_to_pixel(0.5, 0.0)
+    return env, env.step(env.codec.encode("grasp", rotation, int(row), int(col)))
+
+
 def centroid(env: PushGraspEnv) -> np.ndarray:
     """(row, col) centroid of the occupied pixels."""
     rows, cols = np.nonzero(env.heightmap.height > 0.01)
@@ -125,10 +133,7 @@ def test_grasp_at_cube_succeeds_and_empty_table_fails(tmp_path):
 
 
 def test_episode_terminates_when_last_object_is_grasped(tmp_path):
-    env = PushGraspEnv(heightmap_size=64, num_rotations=4, camera_image_size=(160, 120), scenario=one_object_scene(tmp_path))
-    env.reset(seed=0)
-    row, col = env.world.grid.world_to_pixel(0.5, 0.0)
-    _, reward, terminated, truncated, info = env.step(env.codec.encode("grasp", 1, int(row), int(col)))
+    env, (_, reward, terminated, truncated, info) = grasp_lone_cube(tmp_path, rotation=1)
     assert reward == 1.0 and terminated and not truncated
     assert info["objects_remaining"] == 0 and info["objects_grasped"] == 1
     env.close()
@@ -178,10 +183,7 @@ def test_piecewise_custom_bands_and_change_reward():
 
 
 def test_info_keys_and_change_ratio(tmp_path):
-    env = PushGraspEnv(heightmap_size=64, num_rotations=4, camera_image_size=(160, 120), scenario=one_object_scene(tmp_path))
-    env.reset(seed=0)
-    row, col = env.world.grid.world_to_pixel(0.5, 0.0)
-    _, _, _, _, info = env.step(env.codec.encode("grasp", 0, int(row), int(col)))
+    env, (_, _, _, _, info) = grasp_lone_cube(tmp_path, rotation=0)
     expected = {"primitive", "rotation", "pixel", "position", "executed", "grasp_success", "grasped_shape",
                 "change_ratio", "changed_pixels", "num_objects", "objects_remaining", "objects_grasped", "objects_out"}
     assert expected <= set(info)
@@ -240,3 +242,9 @@ def test_codec_round_trip_and_order():
         assert (decoded.primitive_index, decoded.rotation, decoded.row, decoded.col) == (p, r, i, j)
     assert codec.decode(codec.encode("grasp", 1, 2, 3)).primitive == "grasp"
     assert codec.angle(1) == pytest.approx(math.pi / 2)
+
+
+def test_module_prefixed_id_imports_the_package():
+    env = gym.make("sb3_pushgrasp:PushGrasp-v0", **TINY)
+    assert isinstance(env.unwrapped, PushGraspEnv) and env.unwrapped.codec.num_rotations == 4
+    env.close()

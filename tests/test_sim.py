@@ -10,6 +10,7 @@ import pytest
 from conftest import SMALL_IMAGE, add_object
 from sb3_pushgrasp.sim.cameras import CameraConfig, capture, make_rig
 from sb3_pushgrasp.sim.objects import create_object
+from sb3_pushgrasp.sim.panda import hand_orientation
 from sb3_pushgrasp.sim.primitives import grasp, push
 from sb3_pushgrasp.sim.scenes import build_scene, generate_scene
 from sb3_pushgrasp.sim.simulator import Simulator
@@ -173,3 +174,13 @@ def test_primitive_targets_outside_workspace_or_nan(table):
 def test_heightmap_grid_matches_profile(table):
     assert isinstance(table.grid, HeightmapGrid) and table.grid.size == 112
     assert table.grid.resolution == pytest.approx(0.004)
+
+
+@pytest.mark.parametrize("z", [0.005, 0.15])
+def test_whole_workspace_reachable_hand_down_at_any_yaw(table, z):
+    bounds = table.bounds
+    for x in bounds.x:
+        for y in bounds.y:
+            for angle in np.linspace(0, math.pi, 4, endpoint=False):
+                _, error = table.robot.solve_ik(np.array([x, y, z]), hand_orientation(table.sim.client, angle))
+                assert error < 0.002, (x, y, z, angle, error)
