@@ -1,0 +1,1 @@
+"""Torch side (no PyBullet): rotation utilities for the rotated-input Q-network."""

@@ -1,0 +1,82 @@
+"""Pad, rotate and un-rotate image batches for the rotated-input Q-network (DESIGN §3, §7).
+
+Heightmap axes: column j grows with world x, row i with world y. A world direction at angle
+``theta`` (counter-clockwise from +x seen from above) is the image direction
+``(d_col, d_row) = (cos theta, sin theta)``. :func:`rotate` turns a batch so that, for every
+rotation r, direction ``theta_r`` of the original lies along +column of the rotated copy: one
+network then scores "push / grasp along +column" for all angles, and :func:`unrotate` maps its
+output back onto the original pixels.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import torch
+import torch.nn.functional as F
+
+__all__ = ["crop_center", "pad_to_diagonal", "padded_size", "rotate", "rotation_grid", "unrotate"]
+
+
+def padded_size(size: int, multiple: int = 32) -> int:
+    """Smallest multiple of ``multiple`` that holds the diagonal of a ``size`` x ``size`` image."""
+    if size < 1 or multiple < 1:
+        raise ValueError(f"size and multiple must be positive, got {size} and {multiple}")
+    return int(math.ceil(size * math.sqrt(2.0) / multiple) * multiple)
+
+
+def pad_to_diagonal(images: torch.Tensor, multiple: int = 32) -> tuple[torch.Tensor, int]:
+    """Zero-pad ``(B, C, S, S)`` images, centred, to ``(B, C, D, D)`` with D from :func:`padded_size`.
+
+    :return: the padded batch and the padding before the image on each axis (pixels).
+    """
+    size = images.shape[-1]
+    if images.shape[-2] != size:
+        raise ValueError(f"images must be square (B, C, S, S), got shape {tuple(images.shape)}")
+    total = padded_size(size, multiple) - size
+    before = total // 2
+    return F.pad(images, (before, total - before, before, total - before)), before
+
+
+def crop_center(images: torch.Tensor, size: int, before: int) -> torch.Tensor:
+    """Undo :func:`pad_to_diagonal`: ``(B, C, D, D)`` -> ``(B, C, size, size)``."""
+    return images[..., before:before + size, before:before + size]
+
+
+def rotation_grid(angles: torch.Tensor, size: int, inverse: bool = False) -> torch.Tensor:
+    """Sampling grids ``(N, size, size, 2)`` for ``grid_sample``.
+
+    Forward (``inverse=False``): output pixel ``p`` samples input ``R(theta) p`` about the centre,
+    so input direction ``theta`` lands on output +column. ``inverse=True`` samples ``R(-theta) p``.
+    """
+    signed = -angles if inverse else angles
+    cos, sin = torch.cos(signed), torch.sin(signed)
+    zero = torch.zeros_like(cos)
+    # (x, y) = (column, row) in normalised coordinates; R = [[cos, -sin], [sin, cos]].
+    theta = torch.stack([torch.stack([cos, -sin, zero], -1), torch.stack([sin, cos, zero], -1)], -2)
+    return F.affine_grid(theta, [len(angles), 1, size, size], align_corners=False)
+
+
+def _angles(rotations: Sequence[int] | torch.Tensor, num_rotations: int, device: torch.device) -> torch.Tensor:
+    index = torch.as_tensor(rotations, dtype=torch.float32, device=device)
+    return 2.0 * math.pi * index / num_rotations
+
+
+def rotate(images: torch.Tensor, rotations: Sequence[int] | torch.Tensor, num_rotations: int,
+           mode: str = "nearest") -> torch.Tensor:
+    """Rotate each image of ``(N, C, D, D)`` by its rotation index (one index per image).
+
+    :param rotations: ``N`` rotation indices r; image n is turned so that direction
+        ``2 pi r_n / R`` lies along +column.
+    :param mode: ``grid_sample`` interpolation; ``"nearest"`` keeps heights and colours exact.
+    """
+    grid = rotation_grid(_angles(rotations, num_rotations, images.device), images.shape[-1]).to(images.dtype)
+    return F.grid_sample(images, grid, mode=mode, padding_mode="zeros", align_corners=False)
+
+
+def unrotate(maps: torch.Tensor, rotations: Sequence[int] | torch.Tensor, num_rotations: int,
+             mode: str = "bilinear") -> torch.Tensor:
+    """Inverse of :func:`rotate` for network outputs ``(N, C, D, D)``: back onto the original pixels."""
+    grid = rotation_grid(_angles(rotations, num_rotations, maps.device), maps.shape[-1], inverse=True).to(maps.dtype)
+    return F.grid_sample(maps, grid, mode=mode, padding_mode="zeros", align_corners=False)
