@@ -1,0 +1,1 @@
+"""PyBullet side, nothing of RL: simulator, Panda, primitives, objects, scenes, cameras."""

@@ -1,0 +1,1 @@
+"""Pure NumPy geometry: depth to heightmaps, multi-view fusion, pixel <-> world."""
