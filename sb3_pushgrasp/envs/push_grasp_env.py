@@ -139,7 +139,8 @@ class PushGraspEnv(gym.Env):
         self._heightmap = self.world.observe()[0]
         changed, ratio = self._change(before.height, self._heightmap.height)
         self._steps += 1
-        self._no_change = 0 if (success or changed >= self.change_threshold) else self._no_change + 1
+        # 'Changed' as in ChangeReward and DESIGN §6: more than the threshold of changed pixels.
+        self._no_change = 0 if (success or changed > self.change_threshold) else self._no_change + 1
         info = {
             "primitive": decoded.primitive,
             "rotation": decoded.rotation,

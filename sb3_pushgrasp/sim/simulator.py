@@ -90,13 +90,6 @@ class Simulator:
     def has_body(self, name: str) -> bool:
         return name in self._bodies
 
-    def name_of(self, body_id: int) -> str | None:
-        """The name of a PyBullet body id, or ``None`` for unnamed bodies."""
-        for name, known in self._bodies.items():
-            if known == body_id:
-                return name
-        return None
-
     @property
     def body_names(self) -> list[str]:
         return list(self._bodies)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from contextlib import nullcontext
 
 import numpy as np
 
@@ -53,9 +54,7 @@ class Tabletop:
         :param hide_robot: render without the arm. At home it is out of the cameras' view of the
             workspace (a test pins this), so hiding changes no heightmap pixel and halves render time.
         """
-        if not hide_robot:
-            return capture_heightmap(self.sim, self.cameras, self.grid, rng)
-        with self.robot.hidden():
+        with self.robot.hidden() if hide_robot else nullcontext():
             return capture_heightmap(self.sim, self.cameras, self.grid, rng)
 
     def close(self) -> None:
