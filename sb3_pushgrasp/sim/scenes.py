@@ -211,8 +211,10 @@ def generate_scene(
         check_object_name(name)
     mix = parse_mix(scenario) if isinstance(scenario, str) else None
     if mix is not None:
-        novel = [n for n in pool if n in ALL_SHAPES and ALL_SHAPES[n].novel] if object_set is not None else None
-        known = [n for n in pool if not (n in ALL_SHAPES and ALL_SHAPES[n].novel)] if object_set is not None else None
+        if object_set is None:
+            return mix_scene(rng, mix[0], mix[1], bounds)
+        novel = [n for n in pool if n in ALL_SHAPES and ALL_SHAPES[n].novel]
+        known = [n for n in pool if n not in novel]
         return mix_scene(rng, mix[0], mix[1], bounds, novel or None, known or None)
     if isinstance(scenario, str) and scenario in SCENARIOS:
         if isinstance(num_objects, bool) or not isinstance(num_objects, (int, np.integer)) or not 1 <= num_objects <= 30:
