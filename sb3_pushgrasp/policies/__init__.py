@@ -1,1 +1,1 @@
-"""Torch side (no PyBullet): rotation utilities for the rotated-input Q-network."""
+"""Torch + SB3 side (no PyBullet): trunks, rotation, FCNs, the Q-network and the policy."""

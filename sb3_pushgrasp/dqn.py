@@ -1,0 +1,200 @@
+"""PushGraspDQN: SB3's DQN with VPG's selective train step and primitive-wise exploration (DESIGN §8)."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, cast
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from stable_baselines3 import DQN
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
+
+from sb3_pushgrasp.policies.policy import PushGraspPolicy
+from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
+
+__all__ = ["EXPLORATIONS", "LOSSES", "PushGraspDQN"]
+
+EXPLORATIONS = ("primitive", "uniform", "object")
+LOSSES = ("huber", "mse")
+OCCUPIED_HEIGHT = 0.01  # metres: "object" exploration picks pixels higher than this
+
+
+class PushGraspDQN(DQN):
+    """DQN for :class:`PushGraspPolicy`: the paper's hyper-parameters by default.
+
+    The train step computes the current Q only for each sample's executed primitive and
+    rotation (one rotated forward per sample), the target ``r + gamma max_a' Q(s', a'; theta-)``
+    over all actions with the target network.
+
+    :param exploration: ``"primitive"`` (VPG: with probability eps a random primitive, then its best
+        pixel and rotation), ``"uniform"`` (SB3's: a uniformly random action) or ``"object"`` (a
+        random primitive and rotation at a random occupied pixel). The warm-up before
+        ``learning_starts`` explores with the same rule, as if eps were 1.
+    :param double_q: choose the next action with the online network, value it with the target one.
+    :param loss: ``"huber"`` (SB3's) or ``"mse"`` (the paper's eq. 4).
+    :param grasp_symmetry: also train the opposite rotation of each grasp on the same target.
+    Other arguments are SB3 DQN's.
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {**DQN.policy_aliases, "PushGraspPolicy": PushGraspPolicy}
+    policy: PushGraspPolicy
+    q_net: PushGraspQNetwork
+    q_net_target: PushGraspQNetwork
+
+    def __init__(
+        self,
+        policy: str | type[PushGraspPolicy],
+        env: GymEnv | str,
+        learning_rate: float | Schedule = 1e-4,
+        buffer_size: int = 10_000,
+        learning_starts: int = 100,
+        batch_size: int = 4,
+        tau: float = 1.0,
+        gamma: float = 0.6,
+        train_freq: int | tuple[int, str] = 1,
+        gradient_steps: int = 1,
+        target_update_interval: int = 100,
+        exploration_fraction: float = 0.5,
+        exploration_initial_eps: float = 0.65,
+        exploration_final_eps: float = 0.1,
+        max_grad_norm: float = 10.0,
+        exploration: str = "primitive",
+        double_q: bool = False,
+        loss: str = "huber",
+        grasp_symmetry: bool = False,
+        **kwargs: Any,
+    ) -> None:
+        if exploration not in EXPLORATIONS:
+            raise ValueError(f"unknown exploration {exploration!r}; allowed: {', '.join(EXPLORATIONS)}")
+        if loss not in LOSSES:
+            raise ValueError(f"unknown loss {loss!r}; allowed: {', '.join(LOSSES)}")
+        self.exploration = exploration
+        self.double_q = double_q
+        self.loss = loss
+        self.grasp_symmetry = grasp_symmetry
+        super().__init__(
+            policy, env, learning_rate=learning_rate, buffer_size=buffer_size, learning_starts=learning_starts,
+            batch_size=batch_size, tau=tau, gamma=gamma, train_freq=train_freq, gradient_steps=gradient_steps,
+            target_update_interval=target_update_interval, exploration_fraction=exploration_fraction,
+            exploration_initial_eps=exploration_initial_eps, exploration_final_eps=exploration_final_eps,
+            max_grad_norm=max_grad_norm, **kwargs,
+        )
+
+    # -- learning -------------------------------------------------------------------------------
+    def _decode(self, actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Flat actions ``(B,)`` -> primitive ``(B,)``, rotation ``(B,)``, flat pixel index ``(B,)``."""
+        net = self.q_net
+        pixels = net.size * net.size
+        rest, pixel = actions // pixels, actions % pixels
+        return rest // net.num_rotations, rest % net.num_rotations, pixel
+
+    def _targets(self, replay_data: Any) -> torch.Tensor:
+        discounts = replay_data.discounts if getattr(replay_data, "discounts", None) is not None else self.gamma
+        with torch.no_grad():
+            next_q = self.q_net_target(replay_data.next_observations)
+            if self.double_q:
+                best = self.q_net(replay_data.next_observations).argmax(dim=1, keepdim=True)
+                next_value = torch.gather(next_q, 1, best)
+            else:
+                next_value = next_q.max(dim=1, keepdim=True).values
+            return (replay_data.rewards + (1 - replay_data.dones) * discounts * next_value).reshape(-1)
+
+    def _current(self, observations: dict[str, torch.Tensor], actions: torch.Tensor) -> torch.Tensor:
+        """Q of the executed actions ``(B,)``, computing only their primitive and rotation."""
+        primitive, rotation, pixel = self._decode(actions)
+        maps = self.q_net.q_values_at(observations, primitive, rotation).flatten(1)
+        return maps.gather(1, pixel[:, None]).reshape(-1)
+
+    def _loss(self, current: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        return F.smooth_l1_loss(current, target) if self.loss == "huber" else F.mse_loss(current, target)
+
+    def _symmetric_grasps(self, replay_data: Any, target: torch.Tensor) -> tuple[dict, torch.Tensor, torch.Tensor] | None:
+        """Grasps of the batch at the opposite rotation (same pixel, same target), or None."""
+        primitive, rotation, pixel = self._decode(replay_data.actions.reshape(-1).long())
+        grasp_index = self.q_net.num_primitives - 1  # "grasp" is the last primitive in every codec
+        chosen = torch.nonzero(primitive == grasp_index, as_tuple=True)[0]
+        if self.q_net.num_rotations % 2 or len(chosen) == 0:
+            return None
+        net = self.q_net
+        opposite = (rotation[chosen] + net.num_rotations // 2) % net.num_rotations
+        actions = (primitive[chosen] * net.num_rotations + opposite) * net.size * net.size + pixel[chosen]
+        observations = {key: value[chosen] for key, value in replay_data.observations.items()}
+        return observations, actions, target[chosen]
+
+    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        losses = []
+        for _ in range(gradient_steps):
+            replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
+            target = self._targets(replay_data)
+            actions = replay_data.actions.reshape(-1).long()
+            loss = self._loss(self._current(replay_data.observations, actions), target)  # type: ignore[arg-type]
+            if self.grasp_symmetry:
+                mirrored = self._symmetric_grasps(replay_data, target)
+                if mirrored is not None:
+                    loss = loss + self._loss(self._current(mirrored[0], mirrored[1]), mirrored[2])
+            losses.append(loss.item())
+            self.policy.optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+            self.policy.optimizer.step()
+        self._n_updates += gradient_steps
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/loss", float(np.mean(losses)))
+
+    # -- acting ---------------------------------------------------------------------------------
+    def _explore(self, observation: dict[str, np.ndarray], explore: np.ndarray) -> np.ndarray:
+        """Actions for a batch; rows where ``explore`` is True follow the exploration rule."""
+        net = self.q_net
+        obs_tensor = cast(dict[str, torch.Tensor], self.policy.obs_to_tensor(observation)[0])
+        batch = len(explore)
+        per_primitive = net.num_rotations * net.size * net.size
+        if self.exploration == "object":
+            actions = self._greedy(obs_tensor) if not explore.all() else np.zeros(batch, dtype=np.int64)
+            heights = np.asarray(observation["height"]).reshape(batch, -1)
+            for b in np.nonzero(explore)[0]:
+                occupied = np.nonzero(heights[b] > OCCUPIED_HEIGHT)[0]
+                pixel = np.random.choice(occupied) if len(occupied) else np.random.randint(net.size * net.size)
+                primitive, rotation = np.random.randint(net.num_primitives), np.random.randint(net.num_rotations)
+                actions[b] = (primitive * net.num_rotations + rotation) * net.size * net.size + pixel
+            return actions
+        with torch.no_grad():
+            q = net(obs_tensor).view(batch, net.num_primitives, per_primitive).cpu().numpy()
+        actions = q.reshape(batch, -1).argmax(axis=1)
+        for b in np.nonzero(explore)[0]:
+            primitive = np.random.randint(net.num_primitives)
+            actions[b] = primitive * per_primitive + int(q[b, primitive].argmax())
+        return actions
+
+    def _greedy(self, obs_tensor: dict[str, torch.Tensor]) -> np.ndarray:
+        with torch.no_grad():
+            return self.q_net(obs_tensor).argmax(dim=1).cpu().numpy()
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """Greedy with ``deterministic``; otherwise eps-greedy with the chosen exploration rule."""
+        if deterministic or self.exploration == "uniform":
+            return super().predict(observation, state, episode_start, deterministic)
+        assert isinstance(observation, dict)
+        vectorized = self.policy.is_vectorized_observation(observation)
+        batched = observation if vectorized else {k: np.asarray(v)[None] for k, v in observation.items()}
+        batch = len(next(iter(batched.values())))
+        explore = np.random.rand(batch) < self.exploration_rate
+        actions = self._explore(batched, explore)
+        return (actions if vectorized else actions[0]), state
+
+    def _sample_action(self, learning_starts: int, action_noise: Any = None, n_envs: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        if self.num_timesteps >= learning_starts or self.exploration == "uniform":
+            return super()._sample_action(learning_starts, action_noise, n_envs)
+        assert self._last_obs is not None and isinstance(self._last_obs, dict)
+        actions = self._explore(self._last_obs, np.ones(n_envs, dtype=bool))  # warm-up: always explore
+        return actions, actions
+

@@ -1,0 +1,69 @@
+"""PushGraspPolicy: an SB3 DQNPolicy whose Q networks are PushGraspQNetworks."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import torch
+from gymnasium import spaces
+from stable_baselines3.dqn.policies import DQNPolicy
+
+from sb3_pushgrasp.policies.q_network import PushGraspQNetwork, check_spaces
+
+__all__ = ["PAPER_OPTIMIZER_KWARGS", "PushGraspPolicy"]
+
+# The paper's optimiser: SGD, momentum 0.9, weight decay 2e-5 (lr 1e-4 comes from the algorithm).
+PAPER_OPTIMIZER_KWARGS = {"momentum": 0.9, "weight_decay": 2e-5}
+
+
+class PushGraspPolicy(DQNPolicy):
+    """DQN policy over flat push/grasp x rotation x pixel actions (DESIGN §7).
+
+    Keyword arguments of :class:`~sb3_pushgrasp.policies.q_network.PushGraspQNetwork` (``num_rotations``,
+    ``backbone``, ``pretrained``, ``input_zoom``, ``rotation_chunk``, ``precision``, ``channels_last``)
+    pass through; the optimiser defaults to the paper's SGD.
+    """
+
+    q_net: PushGraspQNetwork
+    q_net_target: PushGraspQNetwork
+
+    def __init__(
+        self,
+        observation_space: spaces.Dict,
+        action_space: spaces.Discrete,
+        lr_schedule: Callable[[float], float],
+        num_rotations: int = 16,
+        backbone: str = "densenet121",
+        pretrained: bool | str = False,
+        input_zoom: int = 2,
+        rotation_chunk: int = 4,
+        precision: str = "fp32",
+        channels_last: bool = True,
+        optimizer_class: type[torch.optim.Optimizer] = torch.optim.SGD,
+        optimizer_kwargs: dict[str, Any] | None = None,
+        **unused: Any,
+    ) -> None:
+        if unused:
+            raise ValueError(f"unknown PushGraspPolicy arguments {sorted(unused)}; allowed: num_rotations, backbone, "
+                             "pretrained, input_zoom, rotation_chunk, precision, channels_last, optimizer_class, "
+                             "optimizer_kwargs")
+        check_spaces(observation_space, action_space, num_rotations)
+        self.q_net_kwargs = dict(num_rotations=num_rotations, backbone=backbone, pretrained=pretrained,
+                                 input_zoom=input_zoom, rotation_chunk=rotation_chunk, precision=precision,
+                                 channels_last=channels_last)
+        if optimizer_kwargs is None and optimizer_class is torch.optim.SGD:
+            optimizer_kwargs = dict(PAPER_OPTIMIZER_KWARGS)
+        super().__init__(observation_space, action_space, lr_schedule, optimizer_class=optimizer_class,
+                         optimizer_kwargs=optimizer_kwargs, normalize_images=False)
+
+    def make_q_net(self) -> PushGraspQNetwork:  # type: ignore[override]
+        return PushGraspQNetwork(self.observation_space, self.action_space, **self.q_net_kwargs).to(self.device)  # type: ignore[arg-type]
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        for key in ("net_arch", "activation_fn", "features_extractor_class", "features_extractor_kwargs",
+                    "normalize_images"):
+            data.pop(key, None)
+        data.update(self.q_net_kwargs)
+        return data

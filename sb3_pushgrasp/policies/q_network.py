@@ -1,0 +1,174 @@
+"""PushGraspQNetwork: an SB3 QNetwork whose Q function is one rotated-input FCN per primitive.
+
+Output order is the codec's (DESIGN §3): ``(B, P, R, H, W).flatten(1)``. ``q_maps`` computes
+only requested (primitive, rotation) maps; ``q_values_at`` one rotation per sample (training).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from contextlib import nullcontext
+from typing import Any
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.dqn.policies import QNetwork
+from torch import nn
+
+from sb3_pushgrasp.policies.backbones import BACKBONES
+from sb3_pushgrasp.policies.fcn import PrimitiveFCN, normalize_color, normalize_height
+from sb3_pushgrasp.policies.rotation import crop_center, pad_to_diagonal, rotate, unrotate
+
+__all__ = ["PRECISIONS", "PushGraspQNetwork", "check_spaces"]
+
+PRECISIONS = ("fp32", "bf16")
+
+
+def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, num_rotations: int) -> tuple[int, int]:
+    """Validate the spaces; returns ``(P, S)``: primitives and heightmap pixels per side."""
+    if not isinstance(observation_space, spaces.Dict) or {"color", "height"} - set(observation_space.spaces):
+        raise ValueError(f"observation space must be a Dict with 'color' and 'height' Boxes, got {observation_space}")
+    color, height = observation_space["color"], observation_space["height"]
+    if not isinstance(color, spaces.Box) or len(color.shape) != 3 or color.shape[0] != 3 or color.dtype != np.uint8:
+        raise ValueError(f"'color' must be a uint8 Box of shape (3, S, S), got {color}")
+    size = color.shape[1]
+    if color.shape[2] != size:
+        raise ValueError(f"'color' must be square (3, S, S), got shape {color.shape}")
+    if not isinstance(height, spaces.Box) or height.shape != (1, size, size) or not np.issubdtype(height.dtype, np.floating):
+        raise ValueError(f"'height' must be a float Box of shape (1, {size}, {size}), got {height}")
+    if not isinstance(action_space, spaces.Discrete):
+        raise ValueError(f"action space must be Discrete(P * R * S * S), got {action_space}")
+    if isinstance(num_rotations, bool) or not isinstance(num_rotations, int) or num_rotations < 1:
+        raise ValueError(f"num_rotations must be a positive integer, got {num_rotations!r}")
+    per_primitive = num_rotations * size * size
+    if int(action_space.n) % per_primitive or not 1 <= int(action_space.n) // per_primitive <= 2:
+        raise ValueError(
+            f"action space Discrete({action_space.n}) does not fit P x R x S x S with R = {num_rotations}, S = {size} "
+            f"and P in (1, 2): expected {per_primitive} or {2 * per_primitive} actions"
+        )
+    return int(action_space.n) // per_primitive, size
+
+
+class PushGraspQNetwork(QNetwork):
+    """Q values of every (primitive, rotation, pixel) for heightmap observations.
+
+    :param num_rotations: R; the map at rotation r scores actions along ``2 pi r / R``.
+    :param backbone: trunk of every FCN (``"densenet121"``, ``"resnet18"``, ``"small"``).
+    :param pretrained: ImageNet weights (``True``), a weights file path, or ``False``.
+    :param input_zoom: upsampling of the rotated inputs before the trunks (paper: 2).
+    :param rotation_chunk: rotations per forward batch (memory versus speed).
+    :param precision: ``"fp32"`` or ``"bf16"`` (autocast for the trunks and heads).
+    :param channels_last: run the convolutions in channels-last memory format.
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Dict,
+        action_space: spaces.Discrete,
+        num_rotations: int = 16,
+        backbone: str = "densenet121",
+        pretrained: bool | str = False,
+        input_zoom: int = 2,
+        rotation_chunk: int = 4,
+        precision: str = "fp32",
+        channels_last: bool = True,
+        normalize_images: bool = False,
+    ) -> None:
+        # QNetwork.__init__ would build an MLP over all P*R*H*W actions: set up BasePolicy only.
+        BasePolicy.__init__(self, observation_space, action_space, normalize_images=normalize_images)
+        self.num_primitives, self.size = check_spaces(observation_space, action_space, num_rotations)
+        if backbone not in BACKBONES:
+            raise ValueError(f"unknown backbone {backbone!r}; allowed: {', '.join(BACKBONES)}")
+        if precision not in PRECISIONS:
+            raise ValueError(f"unknown precision {precision!r}; allowed: {', '.join(PRECISIONS)}")
+        if isinstance(rotation_chunk, bool) or not isinstance(rotation_chunk, int) or rotation_chunk < 1:
+            raise ValueError(f"rotation_chunk must be a positive integer, got {rotation_chunk!r}")
+        self.num_rotations = num_rotations
+        self.backbone = backbone
+        self.pretrained = pretrained
+        self.input_zoom = input_zoom
+        self.rotation_chunk = rotation_chunk
+        self.precision = precision
+        self.channels_last = channels_last
+        self.net_arch: list[int] = []
+        self.activation_fn = nn.ReLU
+        self.features_dim = 0
+        self.fcns = nn.ModuleList(PrimitiveFCN(backbone, pretrained, input_zoom) for _ in range(self.num_primitives))
+        self.pad_multiple = PrimitiveFCN.pad_multiple_for(backbone, input_zoom)
+        if channels_last:
+            self.fcns.to(memory_format=torch.channels_last)
+
+    # -- inputs ---------------------------------------------------------------------------------
+    def _inputs(self, obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor, int]:
+        """Padded, normalised colour ``(B, 3, D, D)`` and height ``(B, 3, D, D)``; the padding offset."""
+        multiple = self.pad_multiple
+        color, before = pad_to_diagonal(obs["color"].float(), multiple)
+        height, _ = pad_to_diagonal(obs["height"].float(), multiple)
+        return normalize_color(color), normalize_height(height).contiguous(), before
+
+    def _autocast(self) -> Any:
+        if self.precision == "bf16":
+            return torch.autocast(device_type=self.device.type, dtype=torch.bfloat16)
+        return nullcontext()
+
+    def _run(self, primitive: int, color: torch.Tensor, height: torch.Tensor, rotations: torch.Tensor,
+             before: int) -> torch.Tensor:
+        """One FCN on rotated inputs ``(N, 3, D, D)``; un-rotated, cropped maps ``(N, S, S)``."""
+        if self.channels_last:
+            color = color.contiguous(memory_format=torch.channels_last)
+            height = height.contiguous(memory_format=torch.channels_last)
+        with self._autocast():
+            maps = self.fcns[primitive](color, height)
+        maps = unrotate(maps.float(), rotations, self.num_rotations)
+        return crop_center(maps, self.size, before)[:, 0]
+
+    # -- Q maps ---------------------------------------------------------------------------------
+    def q_maps(self, obs: dict[str, torch.Tensor], primitives: Sequence[int] | None = None,
+               rotations: Sequence[int] | None = None) -> torch.Tensor:
+        """Q maps ``(B, len(primitives), len(rotations), S, S)`` for the requested indices (default: all)."""
+        primitives = list(range(self.num_primitives)) if primitives is None else list(primitives)
+        rotations = list(range(self.num_rotations)) if rotations is None else list(rotations)
+        color, height, before = self._inputs(obs)
+        batch = color.shape[0]
+        out = color.new_empty((batch, len(primitives), len(rotations), self.size, self.size))
+        for start in range(0, len(rotations), self.rotation_chunk):
+            chunk = torch.as_tensor(rotations[start:start + self.rotation_chunk], device=self.device)
+            angle_index = chunk.repeat(batch)  # sample-major: (b0 r0, b0 r1, ..., b1 r0, ...)
+            sample = torch.arange(batch, device=self.device).repeat_interleave(len(chunk))
+            rotated_color = rotate(color[sample], angle_index, self.num_rotations)
+            rotated_height = rotate(height[sample], angle_index, self.num_rotations)
+            for slot, primitive in enumerate(primitives):
+                maps = self._run(primitive, rotated_color, rotated_height, angle_index, before)
+                out[:, slot, start:start + len(chunk)] = maps.view(batch, len(chunk), self.size, self.size)
+        return out
+
+    def q_values_at(self, obs: dict[str, torch.Tensor], primitives: torch.Tensor, rotations: torch.Tensor) -> torch.Tensor:
+        """Per sample b, the map ``(S, S)`` of primitive ``primitives[b]`` at rotation ``rotations[b]``:
+        one rotated forward per sample. Returns ``(B, S, S)``."""
+        color, height, before = self._inputs(obs)
+        rotated_color = rotate(color, rotations, self.num_rotations)
+        rotated_height = rotate(height, rotations, self.num_rotations)
+        out = color.new_zeros((color.shape[0], self.size, self.size))
+        for primitive in range(self.num_primitives):
+            chosen = torch.nonzero(primitives == primitive, as_tuple=True)[0]
+            if len(chosen):
+                out = out.index_put(
+                    (chosen,), self._run(primitive, rotated_color[chosen], rotated_height[chosen], rotations[chosen], before)
+                )
+        return out
+
+    def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:  # type: ignore[override]
+        """Q values ``(B, P * R * S * S)`` in the codec's order."""
+        return self.q_maps(obs).flatten(1)
+
+    def _predict(self, observation: dict[str, torch.Tensor], deterministic: bool = True) -> torch.Tensor:  # type: ignore[override]
+        return self(observation).argmax(dim=1).reshape(-1)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = BasePolicy._get_constructor_parameters(self)
+        data.update(num_rotations=self.num_rotations, backbone=self.backbone, pretrained=self.pretrained,
+                    input_zoom=self.input_zoom, rotation_chunk=self.rotation_chunk, precision=self.precision,
+                    channels_last=self.channels_last)
+        return data
