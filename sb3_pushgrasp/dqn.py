@@ -92,14 +92,15 @@ class PushGraspDQN(DQN):
 
     def _targets(self, replay_data: Any) -> torch.Tensor:
         discounts = replay_data.discounts if getattr(replay_data, "discounts", None) is not None else self.gamma
-        with torch.no_grad():
+        with torch.inference_mode():  # cheaper than no_grad: no version counters on the large maps
             next_q = self.q_net_target(replay_data.next_observations)
             if self.double_q:
                 best = self.q_net(replay_data.next_observations).argmax(dim=1, keepdim=True)
                 next_value = torch.gather(next_q, 1, best)
             else:
                 next_value = next_q.max(dim=1, keepdim=True).values
-            return (replay_data.rewards + (1 - replay_data.dones) * discounts * next_value).reshape(-1)
+            target = (replay_data.rewards + (1 - replay_data.dones) * discounts * next_value).reshape(-1)
+        return target.clone()  # a normal tensor again, usable in the autograd graph of the loss
 
     def _current(self, observations: dict[str, torch.Tensor], actions: torch.Tensor) -> torch.Tensor:
         """Q of the executed actions ``(B,)``, computing only their primitive and rotation."""

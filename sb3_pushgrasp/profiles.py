@@ -2,23 +2,36 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 __all__ = ["PROFILES", "Profile", "get_profile"]
 
 
 @dataclass(frozen=True)
 class Profile:
-    """Heightmap pixels per side and camera ``(width, height)`` that go together."""
+    """Heightmap pixels per side, camera ``(width, height)`` and PushGraspPolicy keywords that go together."""
 
     name: str
     heightmap_size: int
     camera_image_size: tuple[int, int]
+    policy_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def env_kwargs(self) -> dict[str, Any]:
+        """PushGraspEnv keywords of this profile."""
+        return {"heightmap_size": self.heightmap_size, "camera_image_size": self.camera_image_size,
+                "num_rotations": self.policy_kwargs.get("num_rotations", 16)}
 
 
 PROFILES: dict[str, Profile] = {
-    "paper": Profile("paper", 224, (640, 480)),  # 2 mm per pixel, the paper's 224 x 224 top view
-    "fast": Profile("fast", 112, (320, 240)),  # 4 mm per pixel, for CPUs
+    # 2 mm per pixel, the paper's 224 x 224 top view and network: four DenseNet-121 trunks, input zoom 2.
+    # bf16 with one rotation per batch was the fastest here (benchmarks/bench_qnet.py).
+    "paper": Profile("paper", 224, (640, 480), dict(num_rotations=16, backbone="densenet121", input_zoom=2,
+                                                    precision="bf16", rotation_chunk=1)),
+    # 4 mm per pixel and the small trunk in bf16: about 0.1 s per full Q inference on a 2-core CPU.
+    "fast": Profile("fast", 112, (320, 240), dict(num_rotations=16, backbone="small", input_zoom=2, precision="bf16",
+                                                  rotation_chunk=4)),
 }
 
 

@@ -124,8 +124,9 @@ def test_save_load_round_trip(tmp_path, algorithm):
         torch.testing.assert_close(alone.q_net(obs), model.q_net(obs))
 
 
-def test_learns_to_grasp_the_block():
-    """The whole loop learns: > 80 % greedy success on fresh episodes after a few hundred steps."""
+@pytest.fixture(scope="module")
+def trained_model() -> PushGraspDQN:
+    """PushGraspDQN after 300 steps on the block task (fp32, Adam lr 1e-3)."""
     env = BlockGraspEnv(SIZE, ROTATIONS)
     model = PushGraspDQN(
         "PushGraspPolicy", env, seed=0, learning_starts=40, batch_size=8, buffer_size=1000, learning_rate=1e-3,
@@ -133,14 +134,38 @@ def test_learns_to_grasp_the_block():
         policy_kwargs={**TINY_POLICY, "optimizer_class": torch.optim.Adam, "optimizer_kwargs": {}},
     )
     model.learn(300)
+    model.policy.set_training_mode(False)
+    return model
+
+
+def test_learns_to_grasp_the_block(trained_model):
+    """The whole loop learns: > 80 % greedy success on fresh episodes after a few hundred steps
+    (the untrained network: 0 of 50)."""
     test_env = BlockGraspEnv(SIZE, ROTATIONS)
     successes = 0
     for episode in range(50):
         obs, _ = test_env.reset(seed=10_000 + episode)
-        action, _ = model.predict(obs, deterministic=True)
+        action, _ = trained_model.predict(obs, deterministic=True)
         successes += int(test_env.step(int(action))[4]["grasp_success"] is True)
     print(f"greedy grasp success after 300 steps: {successes}/50")
     assert successes / 50 > 0.8
+
+
+def test_bf16_agrees_with_fp32_and_picks_an_equally_good_action(trained_model):
+    fp32 = trained_model.q_net
+    bf16 = PushGraspQNetwork(*spaces_for(), **{**TINY_POLICY, "precision": "bf16"}).eval()
+    bf16.load_state_dict(fp32.state_dict())
+    env = BlockGraspEnv(SIZE, ROTATIONS)
+    for seed in range(5):
+        obs, _ = env.reset(seed=seed)
+        tensors = {key: torch.as_tensor(value)[None] for key, value in obs.items()}
+        with torch.no_grad():
+            a, b = fp32(tensors)[0], bf16(tensors)[0]
+        assert torch.corrcoef(torch.stack([a, b]))[0, 1] > 0.99
+        assert (a - b).abs().max() < 0.05 * (a.max() - a.min())
+        best = int(b.argmax())  # bf16's choice: as good as fp32's best, and a grasp on the block
+        assert a[best] >= a.max() - 0.02 * (a.max() - a.min()), seed
+        assert env.step(best)[4]["grasp_success"] is True, seed
 
 
 @pytest.mark.parametrize("exploration", ["primitive", "object", "uniform"])
@@ -168,19 +193,6 @@ def test_paper_defaults():
     group = optimizer.param_groups[0]
     assert (group["lr"], group["momentum"], group["weight_decay"]) == (1e-4, 0.9, 2e-5)
     assert model.gamma == 0.6 and model.exploration_initial_eps == 0.65 and model.exploration_final_eps == 0.1
-
-
-def test_bf16_agrees_with_fp32():
-    torch.manual_seed(0)
-    fp32 = make_net()
-    bf16 = make_net(precision="bf16")
-    bf16.load_state_dict(fp32.state_dict())
-    obs = random_obs(batch=1, seed=5)
-    obs["height"][0, 0, 4:8, 9:13] = 0.2  # a clear maximum
-    with torch.no_grad():
-        a, b = fp32(obs), bf16(obs)
-    assert torch.corrcoef(torch.stack([a[0], b[0]]))[0, 1] > 0.99
-    assert (a - b).abs().max() < 0.05 * a.abs().max() + 1e-3
 
 
 @pytest.mark.parametrize(("observation", "action", "kwargs", "message"), [

@@ -39,7 +39,7 @@ class PushGraspPolicy(DQNPolicy):
         input_zoom: int = 2,
         rotation_chunk: int = 4,
         precision: str = "fp32",
-        channels_last: bool = True,
+        channels_last: bool | None = None,
         optimizer_class: type[torch.optim.Optimizer] = torch.optim.SGD,
         optimizer_kwargs: dict[str, Any] | None = None,
         **unused: Any,

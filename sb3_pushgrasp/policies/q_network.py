@@ -58,9 +58,11 @@ class PushGraspQNetwork(QNetwork):
     :param backbone: trunk of every FCN (``"densenet121"``, ``"resnet18"``, ``"small"``).
     :param pretrained: ImageNet weights (``True``), a weights file path, or ``False``.
     :param input_zoom: upsampling of the rotated inputs before the trunks (paper: 2).
-    :param rotation_chunk: rotations per forward batch (memory versus speed).
+    :param rotation_chunk: rotated images per trunk call, over the whole batch (memory versus speed;
+        on a 2-core CPU small calls were fastest, see benchmarks/bench_qnet.py).
     :param precision: ``"fp32"`` or ``"bf16"`` (autocast for the trunks and heads).
-    :param channels_last: run the convolutions in channels-last memory format.
+    :param channels_last: run the convolutions in channels-last memory format; ``None``: with bf16
+        only (on this project's CPU it makes bf16 about 3x faster and fp32 slower; see benchmarks/).
     """
 
     def __init__(
@@ -73,7 +75,7 @@ class PushGraspQNetwork(QNetwork):
         input_zoom: int = 2,
         rotation_chunk: int = 4,
         precision: str = "fp32",
-        channels_last: bool = True,
+        channels_last: bool | None = None,
         normalize_images: bool = False,
     ) -> None:
         # QNetwork.__init__ would build an MLP over all P*R*H*W actions: set up BasePolicy only.
@@ -91,13 +93,13 @@ class PushGraspQNetwork(QNetwork):
         self.input_zoom = input_zoom
         self.rotation_chunk = rotation_chunk
         self.precision = precision
-        self.channels_last = channels_last
+        self.channels_last = precision == "bf16" if channels_last is None else bool(channels_last)
         self.net_arch: list[int] = []
         self.activation_fn = nn.ReLU
         self.features_dim = 0
         self.fcns = nn.ModuleList(PrimitiveFCN(backbone, pretrained, input_zoom) for _ in range(self.num_primitives))
         self.pad_multiple = PrimitiveFCN.pad_multiple_for(backbone, input_zoom)
-        if channels_last:
+        if self.channels_last:
             self.fcns.to(memory_format=torch.channels_last)
 
     # -- inputs ---------------------------------------------------------------------------------
@@ -133,15 +135,17 @@ class PushGraspQNetwork(QNetwork):
         color, height, before = self._inputs(obs)
         batch = color.shape[0]
         out = color.new_empty((batch, len(primitives), len(rotations), self.size, self.size))
-        for start in range(0, len(rotations), self.rotation_chunk):
-            chunk = torch.as_tensor(rotations[start:start + self.rotation_chunk], device=self.device)
-            angle_index = chunk.repeat(batch)  # sample-major: (b0 r0, b0 r1, ..., b1 r0, ...)
-            sample = torch.arange(batch, device=self.device).repeat_interleave(len(chunk))
-            rotated_color = rotate(color[sample], angle_index, self.num_rotations)
-            rotated_height = rotate(height[sample], angle_index, self.num_rotations)
-            for slot, primitive in enumerate(primitives):
-                maps = self._run(primitive, rotated_color, rotated_height, angle_index, before)
-                out[:, slot, start:start + len(chunk)] = maps.view(batch, len(chunk), self.size, self.size)
+        # Every (sample, rotation) pair, sample-major; each trunk call takes rotation_chunk of them.
+        sample = torch.arange(batch, device=self.device).repeat_interleave(len(rotations))
+        slot = torch.arange(len(rotations), device=self.device).repeat(batch)
+        angle_index = torch.as_tensor(rotations, device=self.device)[slot]
+        for start in range(0, len(sample), self.rotation_chunk):
+            part = slice(start, start + self.rotation_chunk)
+            rotated_color = rotate(color[sample[part]], angle_index[part], self.num_rotations)
+            rotated_height = rotate(height[sample[part]], angle_index[part], self.num_rotations)
+            for p_slot, primitive in enumerate(primitives):
+                maps = self._run(primitive, rotated_color, rotated_height, angle_index[part], before)
+                out[sample[part], p_slot, slot[part]] = maps
         return out
 
     def q_values_at(self, obs: dict[str, torch.Tensor], primitives: torch.Tensor, rotations: torch.Tensor) -> torch.Tensor:
@@ -170,5 +174,5 @@ class PushGraspQNetwork(QNetwork):
         data = BasePolicy._get_constructor_parameters(self)
         data.update(num_rotations=self.num_rotations, backbone=self.backbone, pretrained=self.pretrained,
                     input_zoom=self.input_zoom, rotation_chunk=self.rotation_chunk, precision=self.precision,
-                    channels_last=self.channels_last)
+                    channels_last=self.channels_last)  # resolved, so a loaded network runs the same way
         return data

@@ -1,0 +1,154 @@
+"""Q-network speed: full inference (ours vs a VPG-style loop), one train step (PushGraspDQN vs DQN),
+and replay-buffer bytes per transition.
+
+Run: ``python benchmarks/bench_qnet.py inference --profile paper`` (224^2, zoom 2, 16 rotations,
+four DenseNet-121 trunks; minutes on a 2-core CPU), ``... inference --profile fast``,
+``... train --profile fast``, ``... replay``. Each prints one line per measurement.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+import torch
+from gymnasium import spaces
+
+from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
+from sb3_pushgrasp.profiles import PROFILES as PROFILE_TABLE
+from sb3_pushgrasp.policies.rotation import crop_center, rotate, unrotate
+
+PROFILES = {  # heightmap size and network of each profile; precision is what the benchmark varies
+    name: (profile.heightmap_size, {k: v for k, v in profile.policy_kwargs.items() if k not in ("precision", "rotation_chunk")})
+    for name, profile in PROFILE_TABLE.items()
+}
+
+
+def make_spaces(size: int, rotations: int) -> tuple[spaces.Dict, spaces.Discrete]:
+    observation = spaces.Dict({
+        "color": spaces.Box(0, 255, (3, size, size), np.uint8),
+        "height": spaces.Box(0.0, 0.3, (1, size, size), np.float32),
+    })
+    return observation, spaces.Discrete(2 * rotations * size * size)
+
+
+def random_obs(size: int, batch: int = 1) -> dict[str, torch.Tensor]:
+    generator = torch.Generator().manual_seed(0)
+    return {"color": torch.randint(0, 256, (batch, 3, size, size), dtype=torch.uint8, generator=generator),
+            "height": torch.rand(batch, 1, size, size, generator=generator) * 0.06}
+
+
+def timed(function: Callable[[], object], repeats: int) -> float:
+    function()  # warm-up (oneDNN picks kernels per shape)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def vpg_style(net: PushGraspQNetwork, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+    """VPG's loop: one rotation at a time, each trunk called on its own, fp32, NCHW."""
+    color, height, before = net._inputs(obs)
+    maps = []
+    for r in range(net.num_rotations):
+        index = torch.tensor([r])
+        rotated_color = rotate(color, index, net.num_rotations)
+        rotated_height = rotate(height, index, net.num_rotations)
+        for fcn in net.fcns:
+            zoomed_color = torch.nn.functional.interpolate(rotated_color, scale_factor=fcn.input_zoom, mode="nearest")
+            zoomed_height = torch.nn.functional.interpolate(rotated_height, scale_factor=fcn.input_zoom, mode="nearest")
+            color_features = fcn.color_trunk(zoomed_color)
+            height_features = fcn.height_trunk(zoomed_height)
+            q = fcn.head(torch.cat([color_features, height_features], dim=1))
+            q = torch.nn.functional.interpolate(q, size=color.shape[-2:], mode="bilinear", align_corners=False)
+            maps.append(crop_center(unrotate(q, index, net.num_rotations), net.size, before))
+    return torch.cat(maps, dim=1)
+
+
+def bench_inference(profile: str, repeats: int, skip_vpg: bool) -> None:
+    size, kwargs = PROFILES[profile]
+    obs = random_obs(size)
+    observation, action = make_spaces(size, kwargs["num_rotations"])
+    torch.manual_seed(0)
+    reference = PushGraspQNetwork(observation, action, precision="fp32", channels_last=False, **kwargs).eval()
+    results = {}
+    with torch.inference_mode():
+        if not skip_vpg:
+            results["VPG-style loop, fp32"] = timed(lambda: vpg_style(reference, obs), repeats)
+        for precision, chunk in (("fp32", 1), ("fp32", 4), ("bf16", 1), ("bf16", 2), ("bf16", 4)):
+            net = PushGraspQNetwork(observation, action, precision=precision, rotation_chunk=chunk, **kwargs).eval()
+            net.load_state_dict(reference.state_dict())
+            results[f"ours {precision}, {chunk} rotations per batch, channels_last={net.channels_last}"] = timed(
+                lambda net=net: net(obs), repeats)
+    vpg = results.get("VPG-style loop, fp32")
+    for label, seconds in results.items():
+        speedup = f", {vpg / seconds:.2f}x VPG-style" if vpg else ""
+        print(f"{profile} full inference ({size}^2, zoom {kwargs['input_zoom']}, {kwargs['num_rotations']} rotations, "
+              f"{kwargs['backbone']}): {label}: {seconds:.3f} s{speedup}")
+
+
+def bench_train(profile: str, repeats: int, batch_size: int) -> None:
+    import gymnasium as gym
+    from stable_baselines3 import DQN
+    from stable_baselines3.common.logger import configure
+
+    from sb3_pushgrasp import PushGraspDQN
+
+    size, kwargs = PROFILE_TABLE[profile].heightmap_size, PROFILE_TABLE[profile].policy_kwargs  # as users train
+    observation, action = make_spaces(size, kwargs["num_rotations"])
+
+    class SpacesOnly(gym.Env):
+        observation_space, action_space = observation, action
+
+    results = {}
+    for algorithm in (PushGraspDQN, DQN):
+        model = algorithm("PushGraspPolicy", SpacesOnly(), policy_kwargs=kwargs, buffer_size=32, learning_starts=0, seed=0)
+        model.set_logger(configure(None, []))
+        rng = np.random.default_rng(0)
+        for _ in range(16):
+            obs = {"color": rng.integers(0, 256, (1, 3, size, size), dtype=np.uint8),
+                   "height": rng.uniform(0, 0.06, (1, 1, size, size)).astype(np.float32)}
+            model.replay_buffer.add(obs, obs, rng.integers(action.n, size=(1, 1)), np.zeros(1), np.zeros(1), [{}])
+        results[algorithm.__name__] = timed(lambda model=model: model.train(1, batch_size), repeats)
+    for name, seconds in results.items():
+        print(f"{profile} train step, batch {batch_size}, {kwargs}: {name} {seconds:.3f} s")
+    print(f"{profile} train step speed-up: {results['DQN'] / results['PushGraspDQN']:.2f}x")
+
+
+def bench_replay() -> None:
+    from stable_baselines3.common.buffers import DictReplayBuffer
+
+    for size in (224, 112):
+        observation, action = make_spaces(size, 16)
+        buffer = DictReplayBuffer(100, observation, action, device="cpu")
+        stored = sum(a.nbytes for a in buffer.observations.values()) + sum(a.nbytes for a in buffer.next_observations.values())
+        stored += buffer.actions.nbytes + buffer.rewards.nbytes + buffer.dones.nbytes + buffer.timeouts.nbytes
+        print(f"replay buffer at {size}^2: {stored / 100:,.0f} bytes per transition (SB3 DictReplayBuffer stores "
+              "observation and next observation)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("what", choices=["inference", "train", "replay"])
+    parser.add_argument("--profile", choices=list(PROFILES), default="fast")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--batch-size", type=int, default=4)
+    parser.add_argument("--skip-vpg", action="store_true", help="skip the slow VPG-style baseline")
+    parser.add_argument("--threads", type=int, default=2)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    if args.what == "inference":
+        bench_inference(args.profile, args.repeats, args.skip_vpg)
+    elif args.what == "train":
+        bench_train(args.profile, args.repeats, args.batch_size)
+    else:
+        bench_replay()
+
+
+if __name__ == "__main__":
+    main()
