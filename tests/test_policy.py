@@ -220,3 +220,16 @@ def test_bad_weights_file_and_unknown_policy_argument(tmp_path):
         PushGraspDQN("PushGraspPolicy", BlockGraspEnv(SIZE, ROTATIONS), policy_kwargs={**TINY_POLICY, "net_arch": [64]})
     with pytest.raises(ValueError, match="unknown exploration"):
         PushGraspDQN("PushGraspPolicy", BlockGraspEnv(SIZE, ROTATIONS), policy_kwargs=TINY_POLICY, exploration="greedy")
+
+
+def test_warm_up_explores_with_the_same_rule():
+    env = BlockGraspEnv(SIZE, ROTATIONS)
+    model = PushGraspDQN("PushGraspPolicy", env, policy_kwargs=TINY_POLICY, exploration="object", learning_starts=50,
+                         seed=0)
+    obs, _ = env.reset(seed=1)
+    model._last_obs = {key: value[None] for key, value in obs.items()}
+    np.random.seed(1)
+    for _ in range(10):
+        action, buffer_action = model._sample_action(learning_starts=50, n_envs=1)
+        decoded = env.codec.decode(int(action[0]))
+        assert obs["height"][0, decoded.row, decoded.col] > 0.01 and buffer_action[0] == action[0]
