@@ -15,7 +15,7 @@ from gymnasium import spaces
 from sb3_pushgrasp.actions import ActionCodec, DecodedAction
 from sb3_pushgrasp.sim.cameras import CameraConfig, capture
 from sb3_pushgrasp.sim.primitives import grasp, push
-from sb3_pushgrasp.sim.scenes import generate_scene, remove_objects_outside
+from sb3_pushgrasp.sim.scenes import SceneSpec, generate_scene, remove_objects_outside
 from sb3_pushgrasp.sim.tabletop import Tabletop
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, Heightmap, WorkspaceBounds
 
@@ -36,6 +36,8 @@ def change_threshold_pixels(heightmap_size: int) -> int:
 
 class PushGraspEnv(gym.Env):
     """Clutter on a table, a Panda that pushes or grasps at a heightmap pixel and angle.
+
+    ``reset(options={"scene": spec})`` plays a given :class:`~sb3_pushgrasp.sim.scenes.SceneSpec`.
 
     Observation: ``Dict(color=Box(0, 255, (3, S, S), uint8), height=Box(0, z_max, (1, S, S)))``,
     heights in metres above the table, 0 where no camera saw. Action: ``Discrete(P * R * S * S)``
@@ -115,7 +117,11 @@ class PushGraspEnv(gym.Env):
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
         super().reset(seed=seed)
-        spec = generate_scene(self.scenario, self.np_random, self.num_objects, self.object_set, self.world.bounds)
+        spec = (options or {}).get("scene")
+        if spec is None:
+            spec = generate_scene(self.scenario, self.np_random, self.num_objects, self.object_set, self.world.bounds)
+        elif not isinstance(spec, SceneSpec):
+            raise ValueError(f"options['scene'] must be a SceneSpec, got {type(spec).__name__}")
         placed = self.world.load_scene(spec)
         self._placed = len(placed)
         self._grasped = 0

@@ -43,6 +43,80 @@ def _scene(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.train import train
+
+    result = train(args.env, args.config, args.profile, args.timesteps, args.seed, args.log_dir, args.device, args.resume,
+                   args.checkpoint_every)
+    if result.interrupted:
+        return 130
+    print(f"trained {result.timesteps} steps; model: {result.model_path}; logs: {result.log_dir}")
+    return 0
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.evaluate import evaluate, format_table
+
+    result = evaluate(_model_path(args.model), args.env, args.scenario, args.episodes, args.seed, args.output,
+                      device=args.device)
+    print(format_table(result))
+    print(f"wrote {result['output']}")
+    return 0
+
+
+def _generalization(args: argparse.Namespace) -> int:
+    import json
+
+    from sb3_pushgrasp.experiments.generalization import format_generalization, generalization
+
+    table = generalization(_model_path(args.model), args.appearances, args.seed)
+    text = format_generalization(table)
+    print(text)
+    if args.output:
+        with open(args.output, "w", encoding="utf-8") as handle:
+            json.dump(table, handle, indent=2)
+    return 0
+
+
+def _ablation(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.ablation import ablation, format_ablation
+
+    results = ablation(args.log_dir, args.timesteps, args.profile, args.seed, args.episodes, args.config)
+    print(format_ablation(results))
+    print(f"wrote {os.path.join(args.log_dir, 'ablation.md')} and ablation.png")
+    return 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.plot import plot_runs
+
+    print(f"wrote {plot_runs(args.log_dirs, args.output, args.window)}")
+    return 0
+
+
+def _visualize(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.visualize import visualize
+
+    result = visualize(_model_path(args.model), args.output, args.scenario, args.seed)
+    print(f"chose {result['primitive']} at pixel {result['pixel']}, rotation {result['rotation']} "
+          f"(Q {result['q_value']:.3f}); wrote {result['output']}")
+    return 0
+
+
+def _zoo(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.zoo import run_zoo
+
+    return run_zoo(args.zoo_args[1:] if args.zoo_args[:1] == ["--"] else args.zoo_args)
+
+
+def _model_path(model: str | None) -> str:
+    if model is not None:
+        return model
+    from sb3_pushgrasp.experiments.shipped import shipped_model
+
+    return shipped_model()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sb3-pushgrasp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -56,15 +130,76 @@ def build_parser() -> argparse.ArgumentParser:
                        help="paper: 640x480 cameras -> 224x224 heightmap; fast: 320x240 -> 112x112 (default: paper)")
     scene.add_argument("--out", default="scene.png", help="PNG to write (default: scene.png)")
     scene.set_defaults(handler=_scene)
+
+    train = commands.add_parser("train", help="train PushGraspDQN (default: the paper's method, auto profile)")
+    train.add_argument("--env", default="PushGrasp-v0", help="env id (default: PushGrasp-v0)")
+    train.add_argument("--config", help="RL-Zoo style YAML (default: zoo_configs/pushgrasp_dqn_<profile>.yml)")
+    train.add_argument("--profile", default="auto", choices=["paper", "fast", "auto"],
+                       help="auto: paper on CUDA, fast on CPU (default: auto)")
+    train.add_argument("--timesteps", type=int, help="actions to train (default: the config's n_timesteps)")
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--log-dir", help="run folder (default: runs/<env>_<profile>_seed<seed>)")
+    train.add_argument("--device", default="auto", help="torch device (default: auto)")
+    train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --log-dir")
+    train.add_argument("--checkpoint-every", type=int, default=500, help="steps between checkpoints (default: 500)")
+    train.set_defaults(handler=_train)
+
+    evaluate = commands.add_parser("evaluate", help="greedy policy on fresh seeds: grasp success, completion, ...")
+    evaluate.add_argument("--model", help="model .zip (default: the shipped model)")
+    evaluate.add_argument("--env", help="env id (default: the model's run.json, else PushGrasp-v0)")
+    evaluate.add_argument("--scenario", help="scenario (default: the model's)")
+    evaluate.add_argument("--episodes", type=int, default=30)
+    evaluate.add_argument("--seed", type=int, default=0)
+    evaluate.add_argument("--output", help="JSON file (default: evaluation.json beside the model)")
+    evaluate.add_argument("--device", default="auto")
+    evaluate.set_defaults(handler=_evaluate)
+
+    general = commands.add_parser("generalization", help="the paper's Table I: novel shapes in 1U+5K, 3U+3K, 5U+1K")
+    general.add_argument("--model", help="model .zip (default: the shipped model)")
+    general.add_argument("--appearances", type=int, default=30, help="appearances of each novel shape per group")
+    general.add_argument("--seed", type=int, default=0)
+    general.add_argument("--output", help="JSON file for the counts")
+    general.set_defaults(handler=_generalization)
+
+    ablation = commands.add_parser("ablation", help="the paper's Fig. 5: four methods, one budget")
+    ablation.add_argument("--timesteps", type=int, help="actions per method (default: the config's)")
+    ablation.add_argument("--profile", default="auto", choices=["paper", "fast", "auto"])
+    ablation.add_argument("--seed", type=int, default=0)
+    ablation.add_argument("--episodes", type=int, default=30, help="evaluation episodes per method")
+    ablation.add_argument("--config", help="RL-Zoo style YAML (default: zoo_configs/pushgrasp_dqn_<profile>.yml)")
+    ablation.add_argument("--log-dir", default=os.path.join("runs", "ablation"))
+    ablation.set_defaults(handler=_ablation)
+
+    plot = commands.add_parser("plot", help="training curves from run folders -> PNG")
+    plot.add_argument("log_dirs", nargs="+", help="run folders holding actions.csv")
+    plot.add_argument("--output", default="training.png")
+    plot.add_argument("--window", type=int, default=200, help="grasp attempts in the rolling rate (default: 200)")
+    plot.set_defaults(handler=_plot)
+
+    visualize = commands.add_parser("visualize", help="one scene with its push and grasp Q maps -> PNG")
+    visualize.add_argument("--model", help="model .zip (default: the shipped model)")
+    visualize.add_argument("--scenario", help="scenario (default: the model's)")
+    visualize.add_argument("--seed", type=int, default=0)
+    visualize.add_argument("--output", default="qmaps.png")
+    visualize.set_defaults(handler=_visualize)
+
+    zoo = commands.add_parser("zoo", help="RL-Zoo's train with PushGraspDQN as algo 'pushgrasp_dqn'", add_help=False)
+    zoo.add_argument("zoo_args", nargs=argparse.REMAINDER, help="arguments for rl_zoo3.train")
+    zoo.set_defaults(handler=_zoo)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command; bad input prints one line and returns 2."""
+    from sb3_pushgrasp.policies.backbones import WeightsUnavailableError
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["zoo"] and argv[1:2] not in (["-h"], ["--help"]):
+        argv = ["zoo", "--", *argv[1:]]  # every later argument belongs to RL-Zoo
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args))
-    except (UsageError, ValueError) as error:
+    except (UsageError, ValueError, WeightsUnavailableError) as error:
         print(f"sb3-pushgrasp {args.command}: error: {error}", file=sys.stderr)
         return 2
 

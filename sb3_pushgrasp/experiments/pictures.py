@@ -10,7 +10,7 @@ import numpy as np
 from sb3_pushgrasp.sim.cameras import CameraImage
 from sb3_pushgrasp.vision.heightmap import Heightmap
 
-__all__ = ["colorize", "scene_picture"]
+__all__ = ["colorize", "panel", "scene_picture"]
 
 LABEL_HEIGHT = 22
 
@@ -24,7 +24,7 @@ def colorize(values: np.ndarray, low: float, high: float, mask: np.ndarray | Non
     return image
 
 
-def _panel(image: np.ndarray, label: str, height: int) -> np.ndarray:
+def panel(image: np.ndarray, label: str, height: int) -> np.ndarray:
     """Resize an RGB image to ``height`` rows (nearest) and put a label strip above it."""
     width = round(image.shape[1] * height / image.shape[0])
     body = cv2.resize(image, (width, height), interpolation=cv2.INTER_NEAREST)
@@ -52,14 +52,14 @@ def scene_picture(images: Sequence[CameraImage], heightmap: Heightmap, panel_hei
         finite = image.depth[image.depth < image.camera.far * 0.999]
         low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
         rows.append([
-            _panel(image.rgb, f"{image.camera.name}: RGB", panel_height),
-            _panel(colorize(-image.depth, -high, -low), f"{image.camera.name}: depth {low:.2f}-{high:.2f} m", panel_height),
+            panel(image.rgb, f"{image.camera.name}: RGB", panel_height),
+            panel(colorize(-image.depth, -high, -low), f"{image.camera.name}: depth {low:.2f}-{high:.2f} m", panel_height),
         ])
     z_max = max(0.1, float(heightmap.height.max()))
     height_label = f"height map 0-{z_max * 100:.0f} cm, black: unseen"
     rows.append([
-        _panel(heightmap.color, "fused colour heightmap", panel_height),
-        _panel(colorize(heightmap.height, 0.0, z_max, heightmap.seen), height_label, panel_height),
+        panel(heightmap.color, "fused colour heightmap", panel_height),
+        panel(colorize(heightmap.height, 0.0, z_max, heightmap.seen), height_label, panel_height),
     ])
     width = max(sum(p.shape[1] for p in row) for row in rows)
     return np.concatenate([_row(row, width) for row in rows], axis=0)

@@ -13,11 +13,15 @@ from collections import OrderedDict
 import torch
 from torch import nn
 
-__all__ = ["BACKBONES", "Trunk", "make_trunk"]
+__all__ = ["BACKBONES", "Trunk", "WeightsUnavailableError", "make_trunk"]
 
 BACKBONES = ("densenet121", "resnet18", "small")
 # Old DenseNet checkpoints name 'norm.1' what the current module calls 'norm1' (as torchvision remaps).
 _DENSENET_OLD_KEY = re.compile(r"^(.*denselayer\d+\.(?:norm|relu|conv))\.((?:[12])\.(?:weight|bias|running_mean|running_var))$")
+
+
+class WeightsUnavailableError(RuntimeError):
+    """ImageNet weights could not be had (no network and nothing cached)."""
 
 
 class Trunk(nn.Module):
@@ -123,7 +127,7 @@ def make_trunk(name: str = "densenet121", pretrained: bool | str = False) -> Tru
         try:
             _, features = build(_imagenet_weights(name))
         except Exception as error:  # no network, no cached file
-            raise RuntimeError(
+            raise WeightsUnavailableError(
                 f"could not get ImageNet weights for {name} ({error}). Without network access, pass "
                 f"pretrained='/path/to/{name}.pth' (a torchvision state dict) or pretrained=False"
             ) from None

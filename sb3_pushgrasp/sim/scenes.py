@@ -28,6 +28,7 @@ __all__ = [
     "parse_mix",
     "read_scene_file",
     "remove_objects_outside",
+    "scattered_scene",
     "write_scene_file",
 ]
 
@@ -184,9 +185,17 @@ def mix_scene(rng: np.random.Generator, novel: int, known: int, bounds: Workspac
     """``novel`` novel and ``known`` known shapes, placed apart at random (the paper's Table I)."""
     shapes = _pick_shapes(rng, list(novel_set or shape_names(novel=True)), novel)
     shapes += _pick_shapes(rng, list(known_set or shape_names(novel=False)), known)
-    shapes = [shapes[int(k)] for k in rng.permutation(len(shapes))]
-    positions = _random_layout(rng, shapes, bounds, margin=0.06, separate=True)
-    return SceneSpec(_objects(shapes, positions, 0.0, rng), f"{novel}U+{known}K")
+    return scattered_scene(rng, shapes, bounds, f"{novel}U+{known}K")
+
+
+def scattered_scene(rng: np.random.Generator, shapes: Sequence[str], bounds: WorkspaceBounds = DEFAULT_BOUNDS,
+                    scenario: str = "scattered") -> SceneSpec:
+    """Exactly these shapes, in random order, placed apart at random positions and yaws."""
+    for name in shapes:
+        check_object_name(name)
+    ordered = [shapes[int(k)] for k in rng.permutation(len(shapes))]
+    positions = _random_layout(rng, ordered, bounds, margin=0.06, separate=True)
+    return SceneSpec(_objects(ordered, positions, 0.0, rng), scenario)
 
 
 def generate_scene(

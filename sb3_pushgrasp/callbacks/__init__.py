@@ -1,0 +1,5 @@
+"""SB3 callbacks that read the info contract (DESIGN §5)."""
+
+from sb3_pushgrasp.callbacks.grasp_metrics import CSV_COLUMNS, GraspMetricsCallback
+
+__all__ = ["CSV_COLUMNS", "GraspMetricsCallback"]

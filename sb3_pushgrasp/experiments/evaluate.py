@@ -1,0 +1,140 @@
+"""``sb3-pushgrasp evaluate``: the greedy policy on fresh seeds, the paper's metrics (DESIGN §9)."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["EVAL_SEED_OFFSET", "EpisodeStats", "evaluate", "format_table", "load_model", "run_episodes", "summarize"]
+
+EVAL_SEED_OFFSET = 1_000_000  # evaluation seeds start here: never used by a training run's resets
+
+
+@dataclass
+class EpisodeStats:
+    """One evaluation episode."""
+
+    seed: int
+    num_objects: int
+    objects_grasped: int
+    actions: int
+    pushes: int
+    grasps: int
+    grasp_successes: int
+    grasped_shapes: list[str]
+
+
+def load_model(model_path: str, env: Any = None, device: str = "auto") -> Any:
+    """A saved PushGraspDQN; ``ValueError`` where the file is missing, unreadable or does not fit ``env``."""
+    from sb3_pushgrasp.dqn import PushGraspDQN
+
+    if not os.path.isfile(model_path):
+        raise ValueError(f"model file {model_path!r} does not exist")
+    try:
+        model = PushGraspDQN.load(model_path, device=device)
+    except Exception as error:
+        raise ValueError(f"model file {model_path!r} could not be loaded as a PushGraspDQN: {error}") from None
+    if env is not None:
+        model_obs = {k: (v.shape, v.dtype) for k, v in getattr(model.observation_space, "spaces", {}).items()}
+        env_obs = {k: (v.shape, v.dtype) for k, v in getattr(env.observation_space, "spaces", {}).items()}
+        if model_obs != env_obs or model.action_space != env.action_space:
+            raise ValueError(f"model {model_path!r} does not fit the env: model observations {model_obs}, actions "
+                             f"{model.action_space}; env observations {env_obs}, actions {env.action_space}")
+    return model
+
+
+def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: int = 1000) -> list[EpisodeStats]:
+    """Greedy episodes on seeds ``seed + EVAL_SEED_OFFSET + k``; each ends when the env says so."""
+    results = []
+    for k in range(episodes):
+        episode_seed = seed + EVAL_SEED_OFFSET + k
+        obs, info = env.reset(seed=episode_seed)
+        stats = EpisodeStats(episode_seed, int(info.get("num_objects", 0)), 0, 0, 0, 0, 0, [])
+        for _ in range(max_actions):  # bounded even if an env never truncates
+            action, _ = model.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, info = env.step(int(action))
+            stats.actions += 1
+            if info["primitive"] == "push":
+                stats.pushes += 1
+            else:
+                stats.grasps += 1
+                stats.grasp_successes += int(bool(info["grasp_success"]))
+                if info["grasp_success"]:
+                    stats.grasped_shapes.append(str(info["grasped_shape"]))
+            stats.objects_grasped = int(info["objects_grasped"])
+            if terminated or truncated:
+                break
+        results.append(stats)
+    return results
+
+
+def summarize(episodes: list[EpisodeStats]) -> dict[str, float]:
+    """Grasp success, completion, action efficiency, actions and pushes per episode."""
+    attempts = sum(e.grasps for e in episodes)
+    return {
+        "episodes": len(episodes),
+        "grasp_success": sum(e.grasp_successes for e in episodes) / attempts if attempts else 0.0,
+        "completion": float(np.mean([e.num_objects > 0 and e.objects_grasped >= e.num_objects for e in episodes])),
+        "action_efficiency": float(np.mean([e.objects_grasped / e.actions if e.actions else 0.0 for e in episodes])),
+        "actions_per_episode": float(np.mean([e.actions for e in episodes])),
+        "pushes_per_episode": float(np.mean([e.pushes for e in episodes])),
+        "grasp_attempts": attempts,
+    }
+
+
+def format_table(summary: dict[str, float]) -> str:
+    """A two-column text table of a summary."""
+    rows = [("grasp success", f"{summary['grasp_success']:.1%}"), ("completion", f"{summary['completion']:.1%}"),
+            ("action efficiency", f"{summary['action_efficiency']:.1%}"),
+            ("actions per episode", f"{summary['actions_per_episode']:.1f}"),
+            ("pushes per episode", f"{summary['pushes_per_episode']:.1f}"),
+            ("episodes", f"{summary['episodes']}"), ("grasp attempts", f"{summary['grasp_attempts']}")]
+    width = max(len(name) for name, _ in rows)
+    return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
+
+
+def env_settings(model_path: str, env_id: str | None, scenario: str | None,
+                 env_overrides: dict[str, Any] | None = None) -> tuple[str, dict[str, Any]]:
+    """Env id and keyword arguments for evaluating a model: its run.json, else the profile of its size."""
+    from sb3_pushgrasp.experiments.train import read_run_file
+    from sb3_pushgrasp.profiles import PROFILES
+
+    run = read_run_file(model_path) or {}
+    kwargs = dict(run.get("env_kwargs", {}))
+    if not kwargs:
+        model = load_model(model_path)
+        size = model.observation_space["color"].shape[-1]
+        match = [p for p in PROFILES.values() if p.heightmap_size == size]
+        kwargs = dict(match[0].env_kwargs) if match else {"heightmap_size": size}
+        kwargs["num_rotations"] = model.q_net.num_rotations
+    kwargs.update(env_overrides or {})
+    if scenario is not None:
+        kwargs["scenario"] = scenario
+    return env_id or run.get("env_id", "PushGrasp-v0"), kwargs
+
+
+def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = None, episodes: int = 30, seed: int = 0,
+             output: str | None = None, env_overrides: dict[str, Any] | None = None, device: str = "auto") -> dict[str, Any]:
+    """Evaluate a saved model; writes ``output`` (default: ``evaluation.json`` beside the model)."""
+    from sb3_pushgrasp.experiments.train import make_env
+
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    env_id, kwargs = env_settings(model_path, env_id, scenario, env_overrides)
+    env = make_env(env_id, kwargs)
+    try:
+        model = load_model(model_path, env, device)
+        stats = run_episodes(model, env, episodes, seed)
+    finally:
+        env.close()
+    result = {"model": os.path.abspath(model_path), "env_id": env_id, "env_kwargs": kwargs, "seed": seed,
+              **summarize(stats), "per_episode": [asdict(s) for s in stats]}
+    output = output or os.path.join(os.path.dirname(os.path.abspath(model_path)), "evaluation.json")
+    with open(output, "w", encoding="utf-8") as handle:
+        json.dump(result, handle, indent=2, default=str)
+    result["output"] = output
+    return result

@@ -1,0 +1,77 @@
+"""``sb3-pushgrasp generalization``: the paper's Table I protocol on a trained model.
+
+Groups 1U+5K, 3U+3K and 5U+1K; the novel shapes triangle, semicircle and cylinder each appear
+``appearances`` (30) times per group, assigned in turn to the novel slots of successive scenes;
+the known shapes are drawn at random. Each scene is played greedily until the env ends it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["GROUPS", "NOVEL", "PAPER_TABLE", "format_generalization", "generalization", "schedule"]
+
+NOVEL = ("triangle", "semicircle", "cylinder")
+GROUPS = ((1, 5), (3, 3), (5, 1))
+PAPER_TABLE = {  # Table I of the paper: "our method" row per group, successes out of 30
+    "1U+5K": (11, 14, 17), "3U+3K": (6, 10, 14), "5U+1K": (5, 6, 12),
+}
+
+
+def schedule(novel_per_scene: int, appearances: int) -> list[list[str]]:
+    """Novel shapes of each scene so that every novel shape appears exactly ``appearances`` times."""
+    slots = [NOVEL[k % len(NOVEL)] for k in range(appearances * len(NOVEL))]
+    scenes = math.ceil(len(slots) / novel_per_scene)
+    return [slots[k * novel_per_scene:(k + 1) * novel_per_scene] for k in range(scenes)]
+
+
+def generalization(model_path: str, appearances: int = 30, seed: int = 0,
+                   env_overrides: dict[str, Any] | None = None) -> dict[str, dict[str, list[int]]]:
+    """``{group: {shape: [successes, appearances]}}`` for every group of the paper."""
+    from sb3_pushgrasp.experiments.evaluate import EVAL_SEED_OFFSET, env_settings, load_model
+    from sb3_pushgrasp.experiments.train import make_env
+    from sb3_pushgrasp.sim.objects import shape_names
+    from sb3_pushgrasp.sim.scenes import scattered_scene
+
+    if appearances < 1:
+        raise ValueError(f"appearances must be >= 1, got {appearances}")
+    env_id, kwargs = env_settings(model_path, None, None, env_overrides)
+    env = make_env(env_id, kwargs)
+    rng = np.random.default_rng(seed + EVAL_SEED_OFFSET)
+    known = shape_names(novel=False)
+    table: dict[str, dict[str, list[int]]] = {}
+    try:
+        model = load_model(model_path, env)
+        for novel_count, known_count in GROUPS:
+            group = f"{novel_count}U+{known_count}K"
+            counts = {shape: [0, 0] for shape in NOVEL}
+            for novel_shapes in schedule(novel_count, appearances):
+                shapes = novel_shapes + [known[int(k)] for k in rng.integers(len(known), size=known_count)]
+                obs, _ = env.reset(seed=int(rng.integers(1 << 31)), options={"scene": scattered_scene(rng, shapes)})
+                for shape in novel_shapes:
+                    counts[shape][1] += 1
+                for _ in range(1000):  # bounded; the env truncates much earlier
+                    action, _ = model.predict(obs, deterministic=True)
+                    obs, _, terminated, truncated, info = env.step(int(action))
+                    if info["grasp_success"] and info["grasped_shape"] in counts:
+                        counts[info["grasped_shape"]][0] += 1
+                    if terminated or truncated:
+                        break
+            table[group] = counts
+    finally:
+        env.close()
+    return table
+
+
+def format_generalization(table: dict[str, dict[str, list[int]]]) -> str:
+    """Markdown table in the paper's layout (k/n), with the paper's own row beside each group."""
+    lines = ["| Test group | Triangle | Semicircle | Cylinder |", "| --- | --- | --- | --- |"]
+    for group, counts in table.items():
+        ours = " | ".join(f"{counts[s][0]}/{counts[s][1]}" for s in NOVEL)
+        paper = " | ".join(f"{k}/30" for k in PAPER_TABLE[group])
+        lines.append(f"| {group} (ours) | {ours} |")
+        lines.append(f"| {group} (paper, our method) | {paper} |")
+    return "\n".join(lines)

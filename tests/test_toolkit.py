@@ -1,0 +1,195 @@
+"""The metrics callback and the sb3-pushgrasp commands end to end, at a tiny size."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+
+import cv2
+import numpy as np
+import pytest
+import yaml
+from stable_baselines3.common.logger import configure
+
+from fake_env import BlockGraspEnv
+from sb3_pushgrasp import PushGraspDQN
+from sb3_pushgrasp.callbacks import CSV_COLUMNS, GraspMetricsCallback
+from sb3_pushgrasp.experiments.cli import main
+from sb3_pushgrasp.experiments.config import load_config, parse_kwargs
+
+TINY_ENTRY = {
+    "n_timesteps": 10,
+    "policy": "PushGraspPolicy",
+    "env_kwargs": {"heightmap_size": 32, "num_rotations": 4, "camera_image_size": [160, 120], "num_objects": 3},
+    "policy_kwargs": {"num_rotations": 4, "backbone": "small", "input_zoom": 2, "rotation_chunk": 4},
+    "learning_starts": 4,
+    "batch_size": 2,
+    "buffer_size": 50,
+    "target_update_interval": 5,
+}
+
+
+def tiny_config(tmp_path, **extra) -> str:
+    path = tmp_path / "tiny.yml"
+    entries = {env_id: {**TINY_ENTRY, **extra} for env_id in ("PushGrasp-v0", "GraspOnly-v0")}
+    path.write_text(yaml.safe_dump(entries))
+    return str(path)
+
+
+def read_csv(path) -> list[dict[str, str]]:
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+# -- the callback ---------------------------------------------------------------------------------
+def make_callback(group_size: int, csv_path=None) -> tuple[GraspMetricsCallback, PushGraspDQN]:
+    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(16, 4), policy_kwargs=dict(num_rotations=4, backbone="small"))
+    model.set_logger(configure(None, []))
+    callback = GraspMetricsCallback(group_size=group_size, rolling_window=4, csv_path=csv_path)
+    callback.init_callback(model)
+    callback.on_training_start({}, {})
+    return callback, model
+
+
+def info(primitive: str, success: bool | None = None, grasped: int = 0, placed: int = 3) -> dict:
+    return {"primitive": primitive, "rotation": 1, "pixel": (2, 3), "grasp_success": success, "change_ratio": 0.2,
+            "objects_remaining": placed - grasped, "objects_grasped": grasped, "num_objects": placed}
+
+
+def feed(callback, model, infos, rewards, dones) -> None:
+    model.num_timesteps += len(infos)
+    callback.update_locals({"infos": infos, "rewards": np.array(rewards), "dones": np.array(dones)})
+    callback.on_step()
+
+
+def test_callback_groups_rolling_rate_and_episodes_with_two_envs(tmp_path):
+    callback, model = make_callback(group_size=2, csv_path=str(tmp_path / "actions.csv"))
+    # env 0: fail, success, success (group 1 closes: 2 objects in 3 attempts); env 1: push, success
+    feed(callback, model, [info("grasp", False), info("push")], [-1.0, 0.3], [False, False])
+    feed(callback, model, [info("grasp", True, 1), info("grasp", True, 1, placed=1)], [1.0, 1.0], [False, True])
+    assert callback.group_success == [pytest.approx(2 / 3)]
+    assert model.logger.name_to_value["grasp/group_success"] == pytest.approx(2 / 3)
+    feed(callback, model, [info("grasp", True, 2, placed=2), info("grasp", False)], [1.0, -1.0], [True, False])
+    assert callback.group_success == [pytest.approx(2 / 3)]  # the second group holds 1 of 2 objects so far
+    assert model.logger.name_to_value["grasp/rolling_success"] == pytest.approx(3 / 4)  # last 4 attempts: T T T F
+    first, second = callback.finished
+    assert (second["pushes"], second["grasps"], second["completion"]) == (0, 3, 1.0)  # env 0's episode ended second
+    assert first == {"pushes": 1, "grasps": 1, "completion": 1.0, "action_efficiency": 0.5, "reward": 1.3}
+    assert second["action_efficiency"] == pytest.approx(2 / 3)
+    rows = read_csv(tmp_path / "actions.csv")
+    assert tuple(rows[0]) == CSV_COLUMNS and len(rows) == 6
+    assert [r["episode"] for r in rows] == ["0", "1", "0", "1", "0", "2"]  # env 1 started episode 2
+    assert [r["env"] for r in rows] == ["0", "1"] * 3 and rows[0]["step"] == "2"
+
+
+def test_callback_appends_to_an_existing_csv(tmp_path):
+    path = tmp_path / "actions.csv"
+    callback, model = make_callback(group_size=100, csv_path=str(path))
+    feed(callback, model, [info("grasp", True, 1)], [1.0], [True])
+    callback.on_training_end()
+    again, model = make_callback(group_size=100, csv_path=str(path))
+    feed(again, model, [info("push")], [0.3], [False])
+    rows = read_csv(path)
+    assert len(rows) == 2 and rows[1]["episode"] == "1"  # no second header, the episode count goes on
+
+
+# -- configs --------------------------------------------------------------------------------------
+def test_config_parsing(tmp_path):
+    assert parse_kwargs("dict(backbone='small', num_rotations=4, net=[1, 2])", "policy_kwargs") == {
+        "backbone": "small", "num_rotations": 4, "net": [1, 2]}
+    import torch
+
+    assert parse_kwargs("dict(optimizer_class=th.optim.Adam)", "policy_kwargs")["optimizer_class"] is torch.optim.Adam
+    with pytest.raises(ValueError, match="not a mapping"):
+        parse_kwargs("__import__('os').system('true')", "policy_kwargs")
+    config = load_config(tiny_config(tmp_path), "PushGrasp-v0")
+    assert config.n_timesteps == 10 and config.algorithm_kwargs["learning_starts"] == 4
+    with pytest.raises(ValueError, match="no entry for 'PushGraspSingleView-v0'"):
+        load_config(tiny_config(tmp_path), "PushGraspSingleView-v0")
+    with pytest.raises(ValueError, match="unknown PushGraspDQN arguments \\['learnig_rate'\\]"):
+        load_config(tiny_config(tmp_path, learnig_rate=0.1), "PushGrasp-v0")
+
+
+@pytest.mark.parametrize("name", ["pushgrasp_dqn_fast.yml", "pushgrasp_dqn_paper.yml", "dqn.yml"])
+def test_shipped_configs_parse_and_agree(name):
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "zoo_configs" / name
+    for env_id in ("PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0"):
+        config = load_config(path, env_id)
+        assert config.env_kwargs["num_rotations"] == config.policy_kwargs["num_rotations"]
+        assert config.n_timesteps <= 3000
+
+
+# -- the commands end to end ----------------------------------------------------------------------
+def test_train_evaluate_plot_visualize(tmp_path, capsys):
+    run = tmp_path / "run"
+    config = tiny_config(tmp_path)
+    assert main(["train", "--config", config, "--log-dir", str(run), "--timesteps", "10", "--checkpoint-every", "5"]) == 0
+    rows = read_csv(run / "actions.csv")
+    assert tuple(rows[0]) == CSV_COLUMNS and [int(r["step"]) for r in rows] == list(range(1, 11))
+    assert (run / "model.zip").exists() and (run / "checkpoints" / "model_10_steps.zip").exists()
+    assert json.loads((run / "run.json").read_text())["env_kwargs"]["heightmap_size"] == 32
+
+    assert main(["evaluate", "--model", str(run / "model.zip"), "--episodes", "2", "--output", str(tmp_path / "e.json")]) == 0
+    result = json.loads((tmp_path / "e.json").read_text())
+    assert {"grasp_success", "completion", "action_efficiency", "actions_per_episode", "pushes_per_episode",
+            "per_episode"} <= set(result)
+    assert len(result["per_episode"]) == 2 and result["per_episode"][0]["seed"] >= 1_000_000
+    assert "grasp success" in capsys.readouterr().out
+
+    assert main(["plot", str(run), "--output", str(tmp_path / "curve.png"), "--window", "3"]) == 0
+    assert cv2.imread(str(tmp_path / "curve.png")).shape == (400, 700, 3)
+
+    assert main(["visualize", "--model", str(run / "model.zip"), "--output", str(tmp_path / "q.png")]) == 0
+    picture = cv2.imread(str(tmp_path / "q.png"))
+    assert picture.shape == (320 + 22, 4 * 320, 3)  # colour, height, push Q, grasp Q
+
+
+def test_resume_after_interrupt_continues_without_gap_or_duplicate(tmp_path):
+    run = tmp_path / "run"
+    interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtFifthStep")
+    assert main(["train", "--config", interrupted, "--log-dir", str(run), "--timesteps", "12"]) == 130
+    assert (run / "checkpoints" / "model_5_steps.zip").exists() and not (run / "model.zip").exists()
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "12", "--resume"]) == 0
+    steps = [int(r["step"]) for r in read_csv(run / "actions.csv")]
+    assert steps == list(range(1, 13))
+    assert PushGraspDQN.load(run / "model.zip").num_timesteps == 12
+
+
+def test_zoo_train_with_pushgrasp_dqn_and_plain_dqn(tmp_path):
+    config = tiny_config(tmp_path)
+    args = ["--env", "PushGrasp-v0", "--gym-packages", "sb3_pushgrasp", "--conf-file", config, "-n", "6",
+            "--eval-freq", "-1", "--seed", "0", "--log-interval", "-1"]
+    assert main(["zoo", "--algo", "pushgrasp_dqn", "-f", str(tmp_path / "zoo"), *args]) == 0
+    assert list((tmp_path / "zoo" / "pushgrasp_dqn").glob("PushGrasp-v0_*/PushGrasp-v0.zip"))
+    done = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "dqn", "-f", str(tmp_path / "plain"), *args],
+                          capture_output=True, text=True, check=False, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert list((tmp_path / "plain" / "dqn").glob("PushGrasp-v0_*/PushGrasp-v0.zip"))
+
+
+# -- bad input ------------------------------------------------------------------------------------
+@pytest.mark.parametrize("argv_factory", [
+    lambda tmp: ["train", "--env", "Pong-v0", "--config", tiny_config(tmp)],
+    lambda tmp: ["train", "--env", "PushGraspSingleView-v0", "--config", tiny_config(tmp)],
+    lambda tmp: ["train", "--config", str(tmp / "absent.yml")],
+    lambda tmp: ["train", "--config", tiny_config(tmp), "--log-dir", "/proc/forbidden/run"],
+    lambda tmp: ["train", "--config", tiny_config(tmp), "--log-dir", str(tmp / "empty"), "--resume"],
+    lambda tmp: ["evaluate", "--model", str(tmp / "missing.zip")],
+    lambda tmp: ["plot", str(tmp)],
+])
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys, argv_factory):
+    assert main(argv_factory(tmp_path)) == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_model_that_does_not_fit_the_env(tmp_path, capsys):
+    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(16, 4), policy_kwargs=dict(num_rotations=4, backbone="small"))
+    model.save(tmp_path / "block.zip")
+    (tmp_path / "run.json").write_text(json.dumps({"env_id": "PushGrasp-v0", "env_kwargs": TINY_ENTRY["env_kwargs"]}))
+    assert main(["evaluate", "--model", str(tmp_path / "block.zip"), "--episodes", "1"]) == 2
+    assert "does not fit the env" in capsys.readouterr().err

@@ -1,0 +1,32 @@
+# PushGraspDQN at the fast profile: 112 x 112 heightmaps (4 mm) from two 320 x 240 cameras,
+# 16 rotations, the small trunk in bf16 (about 0.1 s per full Q inference on a 2-core CPU).
+# Read by `sb3-pushgrasp train --profile fast` and `sb3-pushgrasp ablation --profile fast`.
+PushGrasp-v0: &fast
+  n_timesteps: 3000
+  policy: PushGraspPolicy
+  env_kwargs:
+    heightmap_size: 112
+    camera_image_size: [320, 240]
+    num_rotations: 16
+  policy_kwargs:
+    num_rotations: 16
+    backbone: small
+    input_zoom: 2
+    precision: bf16
+    rotation_chunk: 4
+  learning_rate: 1.0e-4
+  gamma: 0.6
+  buffer_size: 3000
+  learning_starts: 50
+  batch_size: 4
+  train_freq: 1
+  gradient_steps: 1
+  target_update_interval: 100
+  exploration_fraction: 0.5
+  exploration_initial_eps: 0.65
+  exploration_final_eps: 0.1
+  exploration: primitive
+
+PushGraspSingleView-v0: *fast
+GraspOnly-v0: *fast
+PushGraspSingleReward-v0: *fast
