@@ -193,3 +193,41 @@ def test_model_that_does_not_fit_the_env(tmp_path, capsys):
     (tmp_path / "run.json").write_text(json.dumps({"env_id": "PushGrasp-v0", "env_kwargs": TINY_ENTRY["env_kwargs"]}))
     assert main(["evaluate", "--model", str(tmp_path / "block.zip"), "--episodes", "1"]) == 2
     assert "does not fit the env" in capsys.readouterr().err
+
+
+def test_generalization_and_ablation_commands(tmp_path, capsys):
+    config = tiny_config(tmp_path)
+    run = tmp_path / "run"
+    assert main(["train", "--config", config, "--log-dir", str(run), "--timesteps", "6"]) == 0
+    out = tmp_path / "table.json"
+    assert main(["generalization", "--model", str(run / "model.zip"), "--appearances", "2", "--output", str(out)]) == 0
+    table = json.loads(out.read_text())
+    assert set(table) == {"1U+5K", "3U+3K", "5U+1K"}
+    for counts in table.values():
+        assert {shape: n for shape, (_, n) in counts.items()} == {"triangle": 2, "semicircle": 2, "cylinder": 2}
+        assert all(0 <= k <= n for k, n in counts.values())
+    printed = capsys.readouterr().out
+    assert "| 1U+5K (paper, our method) | 11/30 | 14/30 | 17/30 |" in printed
+
+    full = tmp_path / "full.yml"
+    entries = yaml.safe_load(open(config))
+    full.write_text(yaml.safe_dump({env_id: entries["PushGrasp-v0"] for env_id in (
+        "PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0")}))
+    folder = tmp_path / "ablation"
+    assert main(["ablation", "--config", str(full), "--timesteps", "6", "--episodes", "1", "--log-dir", str(folder)]) == 0
+    markdown = (folder / "ablation.md").read_text()
+    for paper in ("83.5%", "76.1%", "57.3%", "78.5%"):
+        assert paper in markdown
+    assert cv2.imread(str(folder / "ablation.png")).shape == (400, 700, 3)
+    assert set(json.loads((folder / "ablation.json").read_text())) == {
+        "PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0"}
+
+
+def test_schedule_gives_each_novel_shape_its_appearances():
+    from sb3_pushgrasp.experiments.generalization import schedule
+
+    for per_scene in (1, 3, 5):
+        scenes = schedule(per_scene, 30)
+        flat = [shape for scene in scenes for shape in scene]
+        assert {s: flat.count(s) for s in set(flat)} == {"triangle": 30, "semicircle": 30, "cylinder": 30}
+        assert all(len(scene) <= per_scene for scene in scenes)
