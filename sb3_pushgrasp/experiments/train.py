@@ -98,6 +98,15 @@ def _callbacks(config: TrainConfig, log_dir: str, checkpoint_every: int, verbose
     return [metrics, checkpoints, *(import_callback(path) for path in config.callbacks)]
 
 
+def _tensorboard_dir(log_dir: str) -> str | None:
+    """``<log_dir>/tensorboard`` where TensorBoard is installed, else None."""
+    try:
+        import tensorboard  # noqa: F401
+    except ImportError:
+        return None
+    return os.path.join(log_dir, "tensorboard")
+
+
 def _progress_bar_available() -> bool:
     try:
         import rich  # noqa: F401
@@ -160,7 +169,7 @@ def train(
         model._last_obs = None  # the checkpoint's last observation belongs to the old env: start from a reset
     else:
         model = PushGraspDQN(config.policy, env, policy_kwargs=config.policy_kwargs, seed=seed, device=device,
-                             verbose=verbose, **config.algorithm_kwargs)
+                             verbose=verbose, tensorboard_log=_tensorboard_dir(log_dir), **config.algorithm_kwargs)
     _write_run_file(log_dir, config, profile, path, seed, total)
     remaining = total - model.num_timesteps
     interrupted = False
