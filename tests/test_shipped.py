@@ -1,0 +1,42 @@
+"""The shipped fast-profile model loads and grasps an isolated cube in the real env."""
+
+from __future__ import annotations
+
+from sb3_pushgrasp.experiments.evaluate import env_settings, load_model
+from sb3_pushgrasp.experiments.shipped import shipped_model
+from sb3_pushgrasp.experiments.train import make_env
+
+
+def test_shipped_model_grasps_an_isolated_cube(tmp_path):
+    scene = tmp_path / "cube.txt"
+    scene.write_text("cube 0.55 0.06 0 30\n")
+    path = shipped_model()
+    env_id, kwargs = env_settings(path, None, str(scene))
+    assert env_id == "PushGrasp-v0" and kwargs["heightmap_size"] == 112
+    env = make_env(env_id, kwargs)
+    model = load_model(path, env)
+    obs, info = env.reset(seed=0)
+    assert info["num_objects"] == 1
+    first_grasp = None
+    for _ in range(3):
+        action, _ = model.predict(obs, deterministic=True)
+        obs, _, terminated, _, info = env.step(int(action))
+        if info["primitive"] == "grasp":
+            first_grasp = info
+            break
+    env.close()
+    assert first_grasp is not None, "no grasp within three actions"
+    assert first_grasp["grasp_success"] is True and first_grasp["grasped_shape"] == "cube" and terminated
+
+
+def test_evaluate_and_visualize_default_to_the_shipped_model(tmp_path):
+    import json
+
+    import cv2
+
+    from sb3_pushgrasp.experiments.cli import main
+
+    assert main(["evaluate", "--episodes", "1", "--output", str(tmp_path / "e.json")]) == 0
+    assert json.loads((tmp_path / "e.json").read_text())["model"] == shipped_model()
+    assert main(["visualize", "--output", str(tmp_path / "q.png")]) == 0
+    assert cv2.imread(str(tmp_path / "q.png")).shape[1] == 4 * 320
