@@ -222,6 +222,16 @@ def test_generalization_and_ablation_commands(tmp_path, capsys):
     assert set(json.loads((folder / "ablation.json").read_text())) == {
         "PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0"}
 
+    finished = folder / "GraspOnly-v0" / "model.zip"
+    trained_at = finished.stat().st_mtime_ns
+    assert main(["ablation", "--config", str(full), "--timesteps", "6", "--episodes", "1", "--log-dir", str(folder),
+                 "--methods", "GraspOnly-v0"]) == 0
+    assert "GraspOnly-v0: reusing the finished run" in capsys.readouterr().out
+    assert finished.stat().st_mtime_ns == trained_at
+    assert set(json.loads((folder / "ablation.json").read_text())) == {"GraspOnly-v0"}
+    assert main(["ablation", "--config", str(full), "--log-dir", str(folder), "--methods", "Grasp-v9"]) == 2
+    assert "Grasp-v9" in capsys.readouterr().err
+
 
 def test_schedule_gives_each_novel_shape_its_appearances():
     from sb3_pushgrasp.experiments.generalization import schedule

@@ -1,12 +1,19 @@
-"""``sb3-pushgrasp ablation``: the four methods of the paper's Fig. 5 at one budget, evaluated and plotted."""
+"""``sb3-pushgrasp ablation``: the four methods of the paper's Fig. 5 at one budget, evaluated and plotted.
+
+Each method trains in ``<log_dir>/<env id>``. A method whose folder already holds a finished
+``model.zip`` of the same env, profile and budget is reused rather than retrained, and one that
+holds only checkpoints resumes from the newest; so the methods can train in separate processes
+(``--methods``) and one last call evaluates and plots them all.
+"""
 
 from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["METHODS", "ablation", "format_ablation"]
+__all__ = ["METHODS", "ablation", "format_ablation", "reusable_run"]
 
 # env id -> (label, the paper's grasp success in %)
 METHODS = {
@@ -17,30 +24,58 @@ METHODS = {
 }
 
 
+def reusable_run(run_dir: str, env_id: str, profile: str, timesteps: int) -> bool:
+    """Whether ``run_dir`` holds a finished ``model.zip`` trained on ``env_id`` at ``profile`` for ``timesteps``."""
+    record_path = os.path.join(run_dir, "run.json")
+    if not (os.path.isfile(os.path.join(run_dir, "model.zip")) and os.path.isfile(record_path)):
+        return False
+    with open(record_path, encoding="utf-8") as handle:
+        record = json.load(handle)
+    return (record.get("env_id"), record.get("profile"), record.get("timesteps")) == (env_id, profile, timesteps)
+
+
 def ablation(log_dir: str = os.path.join("runs", "ablation"), timesteps: int | None = None, profile: str = "auto",
              seed: int = 0, episodes: int = 30, config_path: str | None = None,
              env_overrides: dict[str, Any] | None = None, policy_overrides: dict[str, Any] | None = None,
-             algorithm_overrides: dict[str, Any] | None = None, verbose: int = 0) -> dict[str, Any]:
-    """Train and evaluate every method; writes ``ablation.md``, ``ablation.json`` and ``ablation.png``."""
+             algorithm_overrides: dict[str, Any] | None = None, verbose: int = 0,
+             methods: Sequence[str] | None = None) -> dict[str, Any]:
+    """Train (or reuse) and evaluate each method; writes ``ablation.md``, ``ablation.json`` and ``ablation.png``.
+
+    :param methods: env ids of :data:`METHODS` to run (default: all four, in the paper's order).
+    """
+    from sb3_pushgrasp.experiments.config import default_config_path, load_config
     from sb3_pushgrasp.experiments.evaluate import evaluate
     from sb3_pushgrasp.experiments.plot import plot_runs
-    from sb3_pushgrasp.experiments.train import train
+    from sb3_pushgrasp.experiments.train import latest_checkpoint, resolve_profile, train
 
+    chosen = list(METHODS) if methods is None else list(methods)
+    unknown = [env_id for env_id in chosen if env_id not in METHODS]
+    if unknown or not chosen:
+        raise ValueError(f"unknown ablation methods {unknown or chosen!r}; allowed: {', '.join(METHODS)}")
+    profile = resolve_profile(profile)
+    path = config_path or str(default_config_path(profile))
     results: dict[str, Any] = {}
-    runs = []
-    for env_id in METHODS:
+    for env_id in chosen:
         run_dir = os.path.join(log_dir, env_id)
-        trained = train(env_id, config_path, profile, timesteps, seed, run_dir, env_overrides=env_overrides,
-                        policy_overrides=policy_overrides, algorithm_overrides=algorithm_overrides,
-                        progress_bar=False, verbose=verbose)
-        summary = evaluate(trained.model_path, env_id, episodes=episodes, seed=seed, env_overrides=env_overrides,
+        budget = int(timesteps if timesteps is not None else load_config(path, env_id).n_timesteps)
+        model_path = os.path.join(run_dir, "model.zip")
+        if reusable_run(run_dir, env_id, profile, budget):
+            print(f"{env_id}: reusing the finished run in {run_dir}")
+        else:
+            trained = train(env_id, path, profile, budget, seed, run_dir, resume=latest_checkpoint(run_dir) is not None,
+                            env_overrides=env_overrides, policy_overrides=policy_overrides,
+                            algorithm_overrides=algorithm_overrides, progress_bar=False, verbose=verbose)
+            if trained.interrupted:
+                raise KeyboardInterrupt
+            model_path = trained.model_path
+        summary = evaluate(model_path, env_id, episodes=episodes, seed=seed, env_overrides=env_overrides,
                            output=os.path.join(run_dir, "evaluation.json"))
         results[env_id] = {key: summary[key] for key in ("grasp_success", "completion", "action_efficiency",
                                                          "actions_per_episode", "grasp_attempts")}
-        results[env_id]["timesteps"] = trained.timesteps
-        runs.append(run_dir)
-    labels = [METHODS[env_id][0] for env_id in METHODS]
-    plot_runs(runs, os.path.join(log_dir, "ablation.png"), labels=labels, title="Fig. 5: grasp success during training")
+        results[env_id]["timesteps"] = budget
+    run_dirs = [os.path.join(log_dir, env_id) for env_id in chosen]
+    plot_runs(run_dirs, os.path.join(log_dir, "ablation.png"), labels=[METHODS[env_id][0] for env_id in chosen],
+              title="Fig. 5: grasp success during training")
     with open(os.path.join(log_dir, "ablation.md"), "w", encoding="utf-8") as handle:
         handle.write(format_ablation(results) + "\n")
     with open(os.path.join(log_dir, "ablation.json"), "w", encoding="utf-8") as handle:

@@ -81,7 +81,12 @@ def _generalization(args: argparse.Namespace) -> int:
 def _ablation(args: argparse.Namespace) -> int:
     from sb3_pushgrasp.experiments.ablation import ablation, format_ablation
 
-    results = ablation(args.log_dir, args.timesteps, args.profile, args.seed, args.episodes, args.config)
+    try:
+        results = ablation(args.log_dir, args.timesteps, args.profile, args.seed, args.episodes, args.config,
+                           methods=args.methods)
+    except KeyboardInterrupt:
+        print("interrupted: the checkpoint is saved; the same command resumes it", file=sys.stderr)
+        return 130
     print(format_ablation(results))
     print(f"wrote {os.path.join(args.log_dir, 'ablation.md')} and ablation.png")
     return 0
@@ -168,6 +173,8 @@ def build_parser() -> argparse.ArgumentParser:
     ablation.add_argument("--episodes", type=int, default=30, help="evaluation episodes per method")
     ablation.add_argument("--config", help="RL-Zoo style YAML (default: zoo_configs/pushgrasp_dqn_<profile>.yml)")
     ablation.add_argument("--log-dir", default=os.path.join("runs", "ablation"))
+    ablation.add_argument("--methods", nargs="+", metavar="ENV_ID",
+                          help="env ids to run (default: all four); finished runs in --log-dir are reused")
     ablation.set_defaults(handler=_ablation)
 
     plot = commands.add_parser("plot", help="training curves from run folders -> PNG")
