@@ -190,10 +190,17 @@ def train(
 
 
 def _write_run_file(log_dir: str, config: TrainConfig, profile: str, path: str, seed: int, total: int) -> None:
-    record = {"env_id": config.env_id, "profile": profile, "config": os.path.abspath(path), "seed": seed,
+    record = {"env_id": config.env_id, "profile": profile, "config": _portable_path(path), "seed": seed,
               "timesteps": total, **{k: v for k, v in asdict(config).items() if k != "env_id"}}
     with open(os.path.join(log_dir, "run.json"), "w", encoding="utf-8") as handle:
         json.dump(record, handle, indent=2, default=str)
+
+
+def _portable_path(path: str) -> str:
+    """``path`` relative to the working directory when it lies below it (so run files name no machine paths)."""
+    absolute = os.path.abspath(path)
+    relative = os.path.relpath(absolute)
+    return absolute if relative.startswith(os.pardir) else relative
 
 
 def read_run_file(model_path: str) -> dict[str, Any] | None:
