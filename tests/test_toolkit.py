@@ -216,6 +216,7 @@ def test_generalization_and_ablation_commands(tmp_path, capsys):
     folder = tmp_path / "ablation"
     assert main(["ablation", "--config", str(full), "--timesteps", "6", "--episodes", "1", "--log-dir", str(folder)]) == 0
     markdown = (folder / "ablation.md").read_text()
+    assert "first step at 80% rolling" in markdown
     for paper in ("83.5%", "76.1%", "57.3%", "78.5%"):
         assert paper in markdown
     assert cv2.imread(str(folder / "ablation.png")).shape == (400, 700, 3)
@@ -241,3 +242,23 @@ def test_schedule_gives_each_novel_shape_its_appearances():
         flat = [shape for scene in scenes for shape in scene]
         assert {s: flat.count(s) for s in set(flat)} == {"triangle": 30, "semicircle": 30, "cylinder": 30}
         assert all(len(scene) <= per_scene for scene in scenes)
+
+
+def test_learning_speed_finds_the_first_full_window_at_the_threshold(tmp_path):
+    from sb3_pushgrasp.experiments.ablation import learning_speed
+
+    fields = ["step", "primitive", "grasp_success"]
+    outcomes = [False] * 4 + [True] * 6  # attempts 1-10; pushes between them must not count
+    with open(tmp_path / "actions.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=fields)
+        writer.writeheader()
+        step = 0
+        for success in outcomes:
+            step += 1
+            writer.writerow({"step": step, "primitive": "push", "grasp_success": False})
+            step += 1
+            writer.writerow({"step": step, "primitive": "grasp", "grasp_success": success})
+    # over windows of 4 attempts, attempts 4-7 are the first with 3 of 4; attempt 7 is logged at step 14
+    assert learning_speed(str(tmp_path), threshold=0.75, window=4) == {"final_rolling_success": 1.0,
+                                                                     "steps_to_threshold": 14}
+    assert learning_speed(str(tmp_path), threshold=0.75, window=20)["steps_to_threshold"] is None

@@ -13,7 +13,12 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["METHODS", "ablation", "format_ablation", "reusable_run"]
+import numpy as np
+
+__all__ = ["METHODS", "ablation", "format_ablation", "learning_speed", "reusable_run"]
+
+THRESHOLD = 0.8  # the rolling grasp success whose first crossing measures how fast a method learns
+WINDOW = 200  # grasp attempts in the rolling success
 
 # env id -> (label, the paper's grasp success in %)
 METHODS = {
@@ -32,6 +37,18 @@ def reusable_run(run_dir: str, env_id: str, profile: str, timesteps: int) -> boo
     with open(record_path, encoding="utf-8") as handle:
         record = json.load(handle)
     return (record.get("env_id"), record.get("profile"), record.get("timesteps")) == (env_id, profile, timesteps)
+
+
+def learning_speed(run_dir: str, threshold: float = THRESHOLD, window: int = WINDOW) -> dict[str, Any]:
+    """From ``actions.csv``: the final rolling success over ``window`` grasp attempts, and the first
+    training step where a full window reached ``threshold`` (None if it never did)."""
+    from sb3_pushgrasp.experiments.plot import grasp_curve, read_actions
+
+    steps, rate = grasp_curve(read_actions(run_dir), window)
+    full = np.arange(1, len(rate) + 1) >= window
+    crossed = np.nonzero(full & (rate >= threshold))[0]
+    return {"final_rolling_success": float(rate[-1]) if len(rate) else 0.0,
+            "steps_to_threshold": int(steps[crossed[0]]) if len(crossed) else None}
 
 
 def ablation(log_dir: str = os.path.join("runs", "ablation"), timesteps: int | None = None, profile: str = "auto",
@@ -73,6 +90,7 @@ def ablation(log_dir: str = os.path.join("runs", "ablation"), timesteps: int | N
         results[env_id] = {key: summary[key] for key in ("grasp_success", "completion", "action_efficiency",
                                                          "actions_per_episode", "grasp_attempts")}
         results[env_id]["timesteps"] = budget
+        results[env_id].update(learning_speed(run_dir))
     run_dirs = [os.path.join(log_dir, env_id) for env_id in chosen]
     plot_runs(run_dirs, os.path.join(log_dir, "ablation.png"), labels=[METHODS[env_id][0] for env_id in chosen],
               title="Fig. 5: grasp success during training")
@@ -84,11 +102,14 @@ def ablation(log_dir: str = os.path.join("runs", "ablation"), timesteps: int | N
 
 
 def format_ablation(results: dict[str, Any]) -> str:
-    """Markdown: each method's evaluated grasp success beside the paper's."""
-    lines = ["| method | env id | steps | grasp success (ours) | grasp success (paper) | completion | action efficiency |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    """Markdown: each method's evaluated grasp success beside the paper's, and how fast it learnt."""
+    lines = [f"| method | env id | steps | grasp success (ours) | grasp success (paper) | completion | action efficiency "
+             f"| rolling success at the end | first step at {THRESHOLD:.0%} rolling |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for env_id, row in results.items():
         label, paper = METHODS[env_id]
+        reached = row.get("steps_to_threshold")
         lines.append(f"| {label} | `{env_id}` | {row['timesteps']} | {row['grasp_success']:.1%} | {paper:.1f}% | "
-                     f"{row['completion']:.1%} | {row['action_efficiency']:.1%} |")
+                     f"{row['completion']:.1%} | {row['action_efficiency']:.1%} | "
+                     f"{row.get('final_rolling_success', 0.0):.1%} | {'never' if reached is None else reached} |")
     return "\n".join(lines)
