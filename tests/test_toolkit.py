@@ -131,6 +131,8 @@ def test_train_evaluate_plot_visualize(tmp_path, capsys):
     rows = read_csv(run / "actions.csv")
     assert tuple(rows[0]) == CSV_COLUMNS and [int(r["step"]) for r in rows] == list(range(1, 11))
     assert (run / "model.zip").exists() and (run / "checkpoints" / "model_10_steps.zip").exists()
+    assert (run / "checkpoints" / "model_5_steps.zip").exists()  # every model checkpoint stays; only the newest buffer
+    assert sorted(p.name for p in (run / "checkpoints").glob("*.pkl")) == ["model_replay_buffer_10_steps.pkl"]
     assert json.loads((run / "run.json").read_text())["env_kwargs"]["heightmap_size"] == 32
 
     assert main(["evaluate", "--model", str(run / "model.zip"), "--episodes", "2", "--output", str(tmp_path / "e.json")]) == 0
@@ -262,3 +264,18 @@ def test_learning_speed_finds_the_first_full_window_at_the_threshold(tmp_path):
     assert learning_speed(str(tmp_path), threshold=0.75, window=4) == {"final_rolling_success": 1.0,
                                                                      "steps_to_threshold": 14}
     assert learning_speed(str(tmp_path), threshold=0.75, window=20)["steps_to_threshold"] is None
+
+
+def test_prune_replay_buffers_keeps_the_newest(tmp_path, capsys):
+    from sb3_pushgrasp.experiments.train import prune_replay_buffers
+
+    for steps in (5, 10, 100, 50):
+        (tmp_path / f"model_replay_buffer_{steps}_steps.pkl").write_bytes(b"x")
+    (tmp_path / "model_5_steps.zip").write_bytes(b"x")
+    assert prune_replay_buffers(tmp_path, 0) == []
+    deleted = prune_replay_buffers(tmp_path, 2)
+    assert sorted(p.name for p in deleted) == ["model_replay_buffer_10_steps.pkl", "model_replay_buffer_5_steps.pkl"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "model_5_steps.zip", "model_replay_buffer_100_steps.pkl", "model_replay_buffer_50_steps.pkl"]
+    assert main(["train", "--keep-buffers", "-1", "--log-dir", str(tmp_path / "run")]) == 2
+    assert "keep_buffers must be >= 0" in capsys.readouterr().err

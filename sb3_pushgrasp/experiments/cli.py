@@ -47,7 +47,7 @@ def _train(args: argparse.Namespace) -> int:
     from sb3_pushgrasp.experiments.train import train
 
     result = train(args.env, args.config, args.profile, args.timesteps, args.seed, args.log_dir, args.device, args.resume,
-                   args.checkpoint_every)
+                   args.checkpoint_every, args.keep_buffers)
     if result.interrupted:
         return 130
     print(f"trained {result.timesteps} steps; model: {result.model_path}; logs: {result.log_dir}")
@@ -147,6 +147,8 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--device", default="auto", help="torch device (default: auto)")
     train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --log-dir")
     train.add_argument("--checkpoint-every", type=int, default=500, help="steps between checkpoints (default: 500)")
+    train.add_argument("--keep-buffers", type=int, default=1,
+                       help="checkpointed replay buffers to keep, newest first; 0 keeps all (default: 1)")
     train.set_defaults(handler=_train)
 
     evaluate = commands.add_parser("evaluate", help="greedy policy on fresh seeds: grasp success, completion, ...")

@@ -2,7 +2,9 @@
 
 A run folder holds ``run.json`` (env id and keyword arguments, the config used), ``actions.csv``
 (one row per action, :class:`GraspMetricsCallback`), ``monitor.csv`` (SB3's episode log),
-``checkpoints/`` (model and replay buffer every ``checkpoint_every`` steps) and ``model.zip``.
+``checkpoints/`` (the model every ``checkpoint_every`` steps, with its replay buffer; only the newest
+``keep_buffers`` buffers are kept, since one is about 500 MB at 112^2 and resuming needs only the
+newest) and ``model.zip``.
 """
 
 from __future__ import annotations
@@ -18,9 +20,10 @@ import gymnasium as gym
 
 from sb3_pushgrasp.experiments.config import TrainConfig, default_config_path, import_callback, load_config
 
-__all__ = ["TrainResult", "latest_checkpoint", "make_env", "resolve_profile", "train"]
+__all__ = ["TrainResult", "latest_checkpoint", "make_env", "prune_replay_buffers", "resolve_profile", "train"]
 
 CHECKPOINT_PATTERN = re.compile(r"^model_(\d+)_steps\.zip$")
+BUFFER_PATTERN = re.compile(r"^model_replay_buffer_(\d+)_steps\.pkl$")
 
 
 @dataclass
@@ -70,6 +73,18 @@ def latest_checkpoint(log_dir: str) -> tuple[int, Path] | None:
     return max(found) if found else None
 
 
+def prune_replay_buffers(checkpoint_dir: str | os.PathLike, keep: int) -> list[Path]:
+    """Delete all but the newest ``keep`` checkpointed replay buffers (``keep`` 0 deletes none); returns the deleted."""
+    if keep < 0:
+        raise ValueError(f"keep_buffers must be >= 0 (0 keeps all), got {keep}")
+    found = sorted((int(m.group(1)), p) for p in Path(checkpoint_dir).glob("model_replay_buffer_*_steps.pkl")
+                   if (m := BUFFER_PATTERN.match(p.name)))
+    doomed = [path for _, path in found[:-keep]] if keep else []
+    for path in doomed:
+        path.unlink()
+    return doomed
+
+
 def _check_log_dir(log_dir: str) -> None:
     try:
         os.makedirs(log_dir, exist_ok=True)
@@ -79,22 +94,34 @@ def _check_log_dir(log_dir: str) -> None:
         raise ValueError(f"log dir {log_dir!r} is not writable")
 
 
-def _save_checkpoint(model: Any, log_dir: str) -> Path:
+def _save_checkpoint(model: Any, log_dir: str, keep_buffers: int) -> Path:
     path = Path(log_dir) / "checkpoints" / f"model_{model.num_timesteps}_steps.zip"
     path.parent.mkdir(parents=True, exist_ok=True)
     model.save(path)
     model.save_replay_buffer(path.with_name(f"model_replay_buffer_{model.num_timesteps}_steps.pkl"))  # as CheckpointCallback
+    prune_replay_buffers(path.parent, keep_buffers)
     return path
 
 
-def _callbacks(config: TrainConfig, log_dir: str, checkpoint_every: int, verbose: int) -> list[Any]:
+def _pruning_checkpoint_callback(save_freq: int, folder: str, keep_buffers: int) -> Any:
+    """SB3's ``CheckpointCallback`` with the replay buffer, then :func:`prune_replay_buffers`."""
     from stable_baselines3.common.callbacks import CheckpointCallback
 
+    class PruningCheckpointCallback(CheckpointCallback):
+        def _on_step(self) -> bool:
+            result = super()._on_step()
+            if self.n_calls % self.save_freq == 0:
+                prune_replay_buffers(self.save_path, keep_buffers)
+            return result
+
+    return PruningCheckpointCallback(save_freq, folder, name_prefix="model", save_replay_buffer=True)
+
+
+def _callbacks(config: TrainConfig, log_dir: str, checkpoint_every: int, keep_buffers: int, verbose: int) -> list[Any]:
     from sb3_pushgrasp.callbacks import GraspMetricsCallback
 
     metrics = GraspMetricsCallback(csv_path=os.path.join(log_dir, "actions.csv"), verbose=verbose)
-    checkpoints = CheckpointCallback(checkpoint_every, os.path.join(log_dir, "checkpoints"), name_prefix="model",
-                                     save_replay_buffer=True)
+    checkpoints = _pruning_checkpoint_callback(checkpoint_every, os.path.join(log_dir, "checkpoints"), keep_buffers)
     return [metrics, checkpoints, *(import_callback(path) for path in config.callbacks)]
 
 
@@ -126,6 +153,7 @@ def train(
     device: str = "auto",
     resume: bool = False,
     checkpoint_every: int = 500,
+    keep_buffers: int = 1,
     env_overrides: dict[str, Any] | None = None,
     policy_overrides: dict[str, Any] | None = None,
     algorithm_overrides: dict[str, Any] | None = None,
@@ -138,6 +166,7 @@ def train(
     :param resume: continue from the newest checkpoint in ``log_dir``: the step count, the replay
         buffer and the CSV go on from there (rows logged after that checkpoint are dropped, so
         nothing is counted twice).
+    :param keep_buffers: checkpointed replay buffers to keep, newest first (0 keeps all).
     :param env_overrides, policy_overrides, algorithm_overrides: keyword arguments that replace the
         config's (tests use them to shrink a run).
     """
@@ -151,6 +180,8 @@ def train(
     config.policy_kwargs.update(policy_overrides or {})
     config.algorithm_kwargs.update(algorithm_overrides or {})
     total = int(timesteps if timesteps is not None else config.n_timesteps)
+    if keep_buffers < 0:
+        raise ValueError(f"keep_buffers must be >= 0 (0 keeps all), got {keep_buffers}")
     if total < 1:
         raise ValueError(f"timesteps must be >= 1, got {total}")
     log_dir = log_dir or os.path.join("runs", f"{env_id}_{profile}_seed{seed}")
@@ -175,11 +206,11 @@ def train(
     interrupted = False
     try:
         if remaining > 0:
-            model.learn(remaining, callback=_callbacks(config, log_dir, checkpoint_every, verbose),
+            model.learn(remaining, callback=_callbacks(config, log_dir, checkpoint_every, keep_buffers, verbose),
                         reset_num_timesteps=checkpoint is None, progress_bar=progress_bar and _progress_bar_available())
     except KeyboardInterrupt:
         interrupted = True
-        saved = _save_checkpoint(model, log_dir)
+        saved = _save_checkpoint(model, log_dir, keep_buffers)
         print(f"interrupted at step {model.num_timesteps}: saved {saved}; continue with --resume")
     finally:
         env.close()
