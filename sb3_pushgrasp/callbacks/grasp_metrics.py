@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-__all__ = ["CSV_COLUMNS", "GraspMetricsCallback", "truncate_csv"]
+__all__ = ["CSV_COLUMNS", "GraspMetricsCallback", "episode_scores", "truncate_csv"]
 
 CSV_COLUMNS = ("step", "episode", "env", "primitive", "rotation", "pixel_row", "pixel_col", "reward", "grasp_success",
                "change_ratio", "objects_remaining")
@@ -53,6 +53,13 @@ def truncate_csv(path: str, last_step: int) -> int:
         writer.writeheader()
         writer.writerows(kept)
     return len(kept)
+
+
+def episode_scores(placed: int, grasped: int, actions: int) -> dict[str, float]:
+    """An episode's ``completion`` (1.0 when every placed object was grasped) and ``action_efficiency``
+    (objects grasped per action), as DESIGN defines them; both 0.0 where there was nothing to do."""
+    return {"completion": float(placed > 0 and grasped >= placed),
+            "action_efficiency": grasped / actions if actions else 0.0}
 
 
 class GraspMetricsCallback(BaseCallback):
@@ -168,8 +175,7 @@ class GraspMetricsCallback(BaseCallback):
         metrics = {
             "pushes": episode.pushes,
             "grasps": episode.grasps,
-            "completion": float(placed > 0 and grasped >= placed),
-            "action_efficiency": grasped / episode.actions if episode.actions else 0.0,
+            **episode_scores(placed, grasped, episode.actions),
             "reward": episode.reward,
         }
         self.finished.append(metrics)

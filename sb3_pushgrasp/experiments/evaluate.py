@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from sb3_pushgrasp.callbacks.grasp_metrics import episode_scores
+
 __all__ = ["EVAL_SEED_OFFSET", "EpisodeStats", "evaluate", "format_table", "load_model", "run_episodes", "summarize"]
 
 EVAL_SEED_OFFSET = 1_000_000  # evaluation seeds start here: never used by a training run's resets
@@ -75,11 +77,12 @@ def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: in
 def summarize(episodes: list[EpisodeStats]) -> dict[str, float]:
     """Grasp success, completion, action efficiency, actions and pushes per episode."""
     attempts = sum(e.grasps for e in episodes)
+    scores = [episode_scores(e.num_objects, e.objects_grasped, e.actions) for e in episodes]
     return {
         "episodes": len(episodes),
         "grasp_success": sum(e.grasp_successes for e in episodes) / attempts if attempts else 0.0,
-        "completion": float(np.mean([e.num_objects > 0 and e.objects_grasped >= e.num_objects for e in episodes])),
-        "action_efficiency": float(np.mean([e.objects_grasped / e.actions if e.actions else 0.0 for e in episodes])),
+        "completion": float(np.mean([score["completion"] for score in scores])),
+        "action_efficiency": float(np.mean([score["action_efficiency"] for score in scores])),
         "actions_per_episode": float(np.mean([e.actions for e in episodes])),
         "pushes_per_episode": float(np.mean([e.pushes for e in episodes])),
         "grasp_attempts": attempts,
