@@ -108,8 +108,8 @@ def format_ablation(results: dict[str, Any]) -> str:
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for env_id, row in results.items():
         label, paper = METHODS[env_id]
-        reached = row.get("steps_to_threshold")
+        reached = row["steps_to_threshold"]
         lines.append(f"| {label} | `{env_id}` | {row['timesteps']} | {row['grasp_success']:.1%} | {paper:.1f}% | "
                      f"{row['completion']:.1%} | {row['action_efficiency']:.1%} | "
-                     f"{row.get('final_rolling_success', 0.0):.1%} | {'never' if reached is None else reached} |")
+                     f"{row['final_rolling_success']:.1%} | {'never' if reached is None else reached} |")
     return "\n".join(lines)

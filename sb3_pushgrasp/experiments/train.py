@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+from stable_baselines3.common.callbacks import CheckpointCallback
 
 from sb3_pushgrasp.experiments.config import TrainConfig, default_config_path, import_callback, load_config
 
@@ -73,10 +74,19 @@ def latest_checkpoint(log_dir: str) -> tuple[int, Path] | None:
     return max(found) if found else None
 
 
-def prune_replay_buffers(checkpoint_dir: str | os.PathLike, keep: int) -> list[Path]:
-    """Delete all but the newest ``keep`` checkpointed replay buffers (``keep`` 0 deletes none); returns the deleted."""
+def _buffer_path(checkpoint: Path, steps: int) -> Path:
+    """The replay buffer saved beside ``checkpoints/model_<steps>_steps.zip``, named as SB3's ``CheckpointCallback`` does."""
+    return checkpoint.with_name(f"model_replay_buffer_{steps}_steps.pkl")
+
+
+def _check_keep_buffers(keep: int) -> None:
     if keep < 0:
         raise ValueError(f"keep_buffers must be >= 0 (0 keeps all), got {keep}")
+
+
+def prune_replay_buffers(checkpoint_dir: str | os.PathLike, keep: int) -> list[Path]:
+    """Delete all but the newest ``keep`` checkpointed replay buffers (``keep`` 0 deletes none); returns the deleted."""
+    _check_keep_buffers(keep)
     found = sorted((int(m.group(1)), p) for p in Path(checkpoint_dir).glob("model_replay_buffer_*_steps.pkl")
                    if (m := BUFFER_PATTERN.match(p.name)))
     doomed = [path for _, path in found[:-keep]] if keep else []
@@ -98,30 +108,30 @@ def _save_checkpoint(model: Any, log_dir: str, keep_buffers: int) -> Path:
     path = Path(log_dir) / "checkpoints" / f"model_{model.num_timesteps}_steps.zip"
     path.parent.mkdir(parents=True, exist_ok=True)
     model.save(path)
-    model.save_replay_buffer(path.with_name(f"model_replay_buffer_{model.num_timesteps}_steps.pkl"))  # as CheckpointCallback
+    model.save_replay_buffer(_buffer_path(path, model.num_timesteps))
     prune_replay_buffers(path.parent, keep_buffers)
     return path
 
 
-def _pruning_checkpoint_callback(save_freq: int, folder: str, keep_buffers: int) -> Any:
-    """SB3's ``CheckpointCallback`` with the replay buffer, then :func:`prune_replay_buffers`."""
-    from stable_baselines3.common.callbacks import CheckpointCallback
+class PruningCheckpointCallback(CheckpointCallback):
+    """SB3's ``CheckpointCallback`` saving the replay buffer too, then :func:`prune_replay_buffers`."""
 
-    class PruningCheckpointCallback(CheckpointCallback):
-        def _on_step(self) -> bool:
-            result = super()._on_step()
-            if self.n_calls % self.save_freq == 0:
-                prune_replay_buffers(self.save_path, keep_buffers)
-            return result
+    def __init__(self, save_freq: int, save_path: str, keep_buffers: int) -> None:
+        super().__init__(save_freq, save_path, name_prefix="model", save_replay_buffer=True)
+        self.keep_buffers = keep_buffers
 
-    return PruningCheckpointCallback(save_freq, folder, name_prefix="model", save_replay_buffer=True)
+    def _on_step(self) -> bool:
+        result = super()._on_step()
+        if self.n_calls % self.save_freq == 0:
+            prune_replay_buffers(self.save_path, self.keep_buffers)
+        return result
 
 
 def _callbacks(config: TrainConfig, log_dir: str, checkpoint_every: int, keep_buffers: int, verbose: int) -> list[Any]:
     from sb3_pushgrasp.callbacks import GraspMetricsCallback
 
     metrics = GraspMetricsCallback(csv_path=os.path.join(log_dir, "actions.csv"), verbose=verbose)
-    checkpoints = _pruning_checkpoint_callback(checkpoint_every, os.path.join(log_dir, "checkpoints"), keep_buffers)
+    checkpoints = PruningCheckpointCallback(checkpoint_every, os.path.join(log_dir, "checkpoints"), keep_buffers)
     return [metrics, checkpoints, *(import_callback(path) for path in config.callbacks)]
 
 
@@ -180,8 +190,7 @@ def train(
     config.policy_kwargs.update(policy_overrides or {})
     config.algorithm_kwargs.update(algorithm_overrides or {})
     total = int(timesteps if timesteps is not None else config.n_timesteps)
-    if keep_buffers < 0:
-        raise ValueError(f"keep_buffers must be >= 0 (0 keeps all), got {keep_buffers}")
+    _check_keep_buffers(keep_buffers)
     if total < 1:
         raise ValueError(f"timesteps must be >= 1, got {total}")
     log_dir = log_dir or os.path.join("runs", f"{env_id}_{profile}_seed{seed}")
@@ -193,9 +202,9 @@ def train(
     if checkpoint is not None:
         steps, model_path = checkpoint
         model = PushGraspDQN.load(model_path, env=env, device=device)
-        buffer_path = model_path.with_name(f"model_replay_buffer_{steps}_steps.pkl")
-        if buffer_path.exists():
-            model.load_replay_buffer(buffer_path)
+        saved_buffer = _buffer_path(model_path, steps)
+        if saved_buffer.exists():
+            model.load_replay_buffer(saved_buffer)
         truncate_csv(os.path.join(log_dir, "actions.csv"), steps)
         model._last_obs = None  # the checkpoint's last observation belongs to the old env: start from a reset
     else:
