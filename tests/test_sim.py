@@ -75,19 +75,24 @@ def test_rigs_see_the_whole_workspace_from_outside():
 
 
 def test_dual_view_misses_less_than_single_view_on_gathering():
-    spec = generate_scene("gathering", np.random.default_rng(3), num_objects=10)
-    ratios = {}
-    maps = {}
-    for rig in ("top", "dual", "single"):
-        with Tabletop(rig, heightmap_size=112, camera_image_size=SMALL_IMAGE) as world:
-            world.load_scene(spec)
-            maps[rig] = world.observe()[0]
-    occupied = maps["top"].height > 0.01
-    for rig in ("dual", "single"):
-        ratios[rig] = float((~maps[rig].seen & occupied).sum() / occupied.sum())
+    """Occupied pixels no camera saw, pooled over four gathering scenes (seeds 0-3)."""
+    missed = {"dual": 0, "single": 0}
+    occupied_total = 0
+    for seed in range(4):
+        spec = generate_scene("gathering", np.random.default_rng(seed), num_objects=10)
+        maps = {}
+        for rig in ("top", "dual", "single"):
+            with Tabletop(rig, heightmap_size=112, camera_image_size=SMALL_IMAGE) as world:
+                world.load_scene(spec)
+                maps[rig] = world.observe()[0]
+        occupied = maps["top"].height > 0.01
+        occupied_total += int(occupied.sum())
+        for rig in missed:
+            missed[rig] += int((~maps[rig].seen & occupied).sum())
+    ratios = {rig: count / occupied_total for rig, count in missed.items()}
     print(f"occupied pixels left empty: dual {ratios['dual']:.3f}, single {ratios['single']:.3f}")
     assert ratios["single"] > ratios["dual"] + 0.02
-    assert ratios["dual"] < 0.05
+    assert ratios["dual"] < 0.02
 
 
 def test_depth_noise_needs_rng_and_changes_depth():

@@ -14,6 +14,7 @@ from gymnasium import spaces
 
 from sb3_pushgrasp.actions import ActionCodec, DecodedAction
 from sb3_pushgrasp.sim.cameras import CameraConfig, capture
+from sb3_pushgrasp.sim.contact import ContactModel
 from sb3_pushgrasp.sim.primitives import grasp, push
 from sb3_pushgrasp.sim.scenes import SceneSpec, generate_scene, remove_objects_outside
 from sb3_pushgrasp.sim.tabletop import Tabletop
@@ -41,7 +42,8 @@ class PushGraspEnv(gym.Env):
 
     Observation: ``Dict(color=Box(0, 255, (3, S, S), uint8), height=Box(0, z_max, (1, S, S)))``,
     heights in metres above the table, 0 where no camera saw. Action: ``Discrete(P * R * S * S)``
-    in :class:`~sb3_pushgrasp.actions.ActionCodec` order. Reward: 1 for a successful grasp, else 0
+    in :class:`~sb3_pushgrasp.actions.ActionCodec` order. Reward: 1 for a successful grasp that lost no
+    object out of the workspace, else 0
     (wrap with :class:`~sb3_pushgrasp.envs.wrappers.PiecewiseReward` for the paper's reward).
 
     :param heightmap_size: S, heightmap pixels per side (224: 2 mm, 112: 4 mm).
@@ -57,6 +59,9 @@ class PushGraspEnv(gym.Env):
     :param max_no_change: truncate after this many consecutive actions that changed nothing.
     :param render_mode: ``None``, ``"rgb_array"`` (an oblique view for videos) or ``"human"`` (PyBullet GUI).
     :param height_dtype: ``"float32"`` or ``"float16"`` for the height observation.
+    :param contact: contact constants (DESIGN §4a): a :class:`~sb3_pushgrasp.sim.contact.ContactModel`,
+        a dict of its fields (``descent_force_limit``, ``push_force_limit``, ``grip_force``,
+        ``density``, friction), or None for the defaults.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 2}  # noqa: RUF012
@@ -77,6 +82,7 @@ class PushGraspEnv(gym.Env):
         render_mode: str | None = None,
         height_dtype: str = "float32",
         bounds: WorkspaceBounds = DEFAULT_BOUNDS,
+        contact: ContactModel | dict[str, Any] | None = None,
     ) -> None:
         super().__init__()
         if render_mode not in (None, *self.metadata["render_modes"]):
@@ -102,7 +108,7 @@ class PushGraspEnv(gym.Env):
         self.render_mode = render_mode
         self.change_threshold = change_threshold_pixels(heightmap_size)
         self.world = Tabletop(cameras, heightmap_size, camera_image_size, bounds,
-                              mode="gui" if render_mode == "human" else "direct")
+                              mode="gui" if render_mode == "human" else "direct", contact=contact)
         size, z_range = heightmap_size, bounds.z[1] - bounds.z[0]
         self.observation_space = spaces.Dict({
             "color": spaces.Box(0, 255, (3, size, size), np.uint8),
@@ -140,7 +146,8 @@ class PushGraspEnv(gym.Env):
         position = self.target_position(decoded)
         executed, success, grasped = self._execute(decoded, position)
         self.world.sim.settle(max_steps=240)
-        self._out += len(remove_objects_outside(self.world.sim, self.world.bounds))
+        out_now = len(remove_objects_outside(self.world.sim, self.world.bounds))
+        self._out += out_now
         self._grasped += int(bool(success))
         self._heightmap = self.world.observe()[0]
         changed, ratio = self._change(before.height, self._heightmap.height)
@@ -157,11 +164,14 @@ class PushGraspEnv(gym.Env):
             "grasped_shape": self._shape_of(grasped),
             "change_ratio": ratio,
             "changed_pixels": changed,
+            "objects_out_step": out_now,
             **self._counts(),
         }
         terminated = info["objects_remaining"] == 0
         truncated = not terminated and (self._steps >= self._episode_limit or self._no_change >= self.max_no_change)
-        return self._observation(), float(bool(success)), terminated, truncated, info
+        # The env's own reward: 1 per successful grasp, 0 for a step that lost an object (DESIGN §6).
+        reward = float(bool(success) and out_now == 0)
+        return self._observation(), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
         """``"rgb_array"``: an oblique RGB view ``(360, 480, 3)`` uint8 of the table and the arm."""
@@ -192,9 +202,10 @@ class PushGraspEnv(gym.Env):
         """Run the primitive: ``(executed, grasp_success or None for pushes, grasped object name)``."""
         angle = self.codec.angle(action.rotation)
         if action.primitive == "grasp":
-            grasped = grasp(self.world.robot, *position, angle, self.world.bounds)
+            grasped = grasp(self.world.robot, *position, angle, self.world.bounds, contact=self.world.contact)
             return grasped.executed, grasped.success, grasped.object_name
-        pushed = push(self.world.robot, *position, angle, self.push_distance, self.world.bounds)
+        pushed = push(self.world.robot, *position, angle, self.push_distance, self.world.bounds,
+                      contact=self.world.contact)
         return pushed.executed, None, None
 
     @staticmethod

@@ -1,4 +1,8 @@
-"""Reward shaping from the info contract (DESIGN §5-§6): works on any env that keeps it."""
+"""Reward shaping from the info contract (DESIGN §5-§6): works on any env that keeps it.
+
+No reward pays for losing objects: a step whose ``info["objects_out_step"]`` is above 0 (an
+object left the workspace) gets the wrapper's failure value, whatever else it did.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,7 @@ from typing import Any
 
 import gymnasium as gym
 
-__all__ = ["DEFAULT_BANDS", "ChangeReward", "PiecewiseReward"]
+__all__ = ["DEFAULT_BANDS", "ChangeReward", "PiecewiseReward", "lost_objects"]
 
 # (low, high, reward) on the rate of pixel change tau; the last band includes its upper bound.
 DEFAULT_BANDS: tuple[tuple[float, float, float], ...] = ((0.10, 0.24, 0.3), (0.24, 0.40, 0.5), (0.40, 1.00, 0.7))
@@ -18,13 +22,16 @@ class PiecewiseReward(gym.Wrapper):
 
     Grasp: ``grasp_success`` (+1) or ``grasp_failure`` (-1). Push: the reward of the band
     ``[low, high)`` that holds ``info["change_ratio"]`` (the last band closed at ``high``),
-    otherwise ``push_otherwise`` (-0.1).
+    otherwise ``push_otherwise`` (-0.1). A step that sent an object out of the workspace gets
+    ``lost_object`` (default: the failure value of its primitive, -1 for a grasp and -0.1 for a push).
 
     :param bands: ``(low, high, reward)`` triples, sorted and not overlapping.
+    :param lost_object: reward of a step that lost an object, or None for the primitive's failure value.
     """
 
     def __init__(self, env: gym.Env, bands: Sequence[tuple[float, float, float]] = DEFAULT_BANDS,
-                 grasp_success: float = 1.0, grasp_failure: float = -1.0, push_otherwise: float = -0.1) -> None:
+                 grasp_success: float = 1.0, grasp_failure: float = -1.0, push_otherwise: float = -0.1,
+                 lost_object: float | None = None) -> None:
         super().__init__(env)
         bands = tuple((float(lo), float(hi), float(r)) for lo, hi, r in bands)
         for (lo, hi, _), following in zip(bands, (*bands[1:], None), strict=True):
@@ -34,9 +41,14 @@ class PiecewiseReward(gym.Wrapper):
         self.grasp_success = grasp_success
         self.grasp_failure = grasp_failure
         self.push_otherwise = push_otherwise
+        self.lost_object = lost_object
 
     def reward(self, info: dict[str, Any]) -> float:
         """The shaped reward of one step's ``info``."""
+        if lost_objects(info):
+            if self.lost_object is not None:
+                return self.lost_object
+            return self.grasp_failure if info["primitive"] == "grasp" else self.push_otherwise
         if info["primitive"] == "grasp":
             return self.grasp_success if info["grasp_success"] else self.grasp_failure
         tau = float(info["change_ratio"])
@@ -51,8 +63,14 @@ class PiecewiseReward(gym.Wrapper):
         return observation, self.reward(info), terminated, truncated, info
 
 
+def lost_objects(info: dict[str, Any]) -> bool:
+    """Whether the step of ``info`` sent an object out of the workspace."""
+    return int(info.get("objects_out_step", 0)) > 0
+
+
 class ChangeReward(gym.Wrapper):
-    """The traditional single reward: a successful grasp 1; a push that changed the scene 0.5; else 0.
+    """The traditional single reward: a successful grasp 1; a push that changed the scene 0.5; else 0
+    (a step that lost an object: 0).
 
     :param change_threshold: changed pixels that count as a change (default: 300 at 224 x 224,
         scaled with the heightmap area read from the observation space).
@@ -73,6 +91,9 @@ class ChangeReward(gym.Wrapper):
         self.push_reward = push_reward
 
     def reward(self, info: dict[str, Any]) -> float:
+        """The single reward of one step's ``info``."""
+        if lost_objects(info):
+            return 0.0
         if info["primitive"] == "grasp":
             return self.grasp_reward if info["grasp_success"] else 0.0
         return self.push_reward if info["changed_pixels"] > self.change_threshold else 0.0

@@ -13,14 +13,18 @@ from typing import Literal
 
 import numpy as np
 
+from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT, ContactModel
+
 __all__ = [
     "KNOWN_SHAPES",
     "NOVEL_SHAPES",
     "PALETTE",
     "Part",
     "ShapeSpec",
+    "body_volume",
     "create_object",
     "is_object_file",
+    "polygon_area",
     "shape_names",
 ]
 
@@ -56,16 +60,39 @@ class Part:
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     outline: tuple[tuple[float, float], ...] = ()
 
+    @property
+    def volume(self) -> float:
+        """Volume of the part, cubic metres."""
+        if self.kind == "box":
+            return self.size[0] * self.size[1] * self.size[2]
+        if self.kind == "cylinder":
+            return math.pi * self.size[0] ** 2 * self.size[2]
+        return polygon_area(self.outline) * self.size[2]
+
+
+def polygon_area(outline: tuple[tuple[float, float], ...] | list[tuple[float, float]]) -> float:
+    """Area of a simple xy polygon (shoelace formula), square metres."""
+    points = np.asarray(outline, dtype=np.float64)
+    x, y = points[:, 0], points[:, 1]
+    return float(abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))) / 2.0)
+
 
 @dataclass(frozen=True)
 class ShapeSpec:
-    """A catalogue shape: ``parts`` resting on ``z = 0`` of the shape frame, and its ``mass`` (kg)."""
+    """A catalogue shape: ``parts`` resting on ``z = 0`` of the shape frame.
+
+    Its mass is not stored: it is ``volume`` × the density of the :class:`ContactModel` in use.
+    """
 
     name: str
     parts: tuple[Part, ...]
     novel: bool = False
-    mass: float = 0.1
     description: str = field(default="", compare=False)
+
+    @property
+    def volume(self) -> float:
+        """Volume of the shape, cubic metres (its parts do not overlap)."""
+        return sum(part.volume for part in self.parts)
 
     @property
     def half_extents(self) -> np.ndarray:
@@ -209,7 +236,7 @@ def _part_shapes(client: object, part: Part, color: tuple[float, float, float, f
 
 
 def _create_catalogue_object(client: object, spec: ShapeSpec, position: np.ndarray, orientation: np.ndarray,
-                             color: tuple[float, float, float, float]) -> int:
+                             color: tuple[float, float, float, float], density: float) -> int:
     c = client
     shapes = [_part_shapes(c, part, color) for part in spec.parts]
     base_collision, base_visual = shapes[0]
@@ -217,12 +244,12 @@ def _create_catalogue_object(client: object, spec: ShapeSpec, position: np.ndarr
     # The base is the first part; the others hang on it as fixed links.
     links = spec.parts[1:]
     body = c.createMultiBody(  # type: ignore[attr-defined]
-        baseMass=spec.mass / len(spec.parts),
+        baseMass=density * spec.parts[0].volume,
         baseCollisionShapeIndex=base_collision,
         baseVisualShapeIndex=base_visual,
         basePosition=list(position + _rotate(orientation, c, offset0)),
         baseOrientation=list(orientation),
-        linkMasses=[spec.mass / len(spec.parts)] * len(links),
+        linkMasses=[density * part.volume for part in links],
         linkCollisionShapeIndices=[s[0] for s in shapes[1:]],
         linkVisualShapeIndices=[s[1] for s in shapes[1:]],
         linkPositions=[list(np.subtract(p.offset, offset0)) for p in links],
@@ -252,7 +279,7 @@ def _create_file_object(client: object, path: str, position: np.ndarray, orienta
             visual = c.createVisualShape(c.GEOM_MESH, fileName=path, rgbaColor=color or PALETTE[0])  # type: ignore[attr-defined]
             if collision < 0 or visual < 0:
                 raise RuntimeError("PyBullet could not parse the mesh")
-            body = c.createMultiBody(0.1, collision, visual, list(position), list(orientation))  # type: ignore[attr-defined]
+            body = c.createMultiBody(1.0, collision, visual, list(position), list(orientation))  # type: ignore[attr-defined]
     except Exception as error:  # pybullet.error and our RuntimeError
         raise ValueError(f"object file {path!r} could not be loaded: {error}") from error
     if color is not None and path.lower().endswith(".urdf"):
@@ -261,15 +288,64 @@ def _create_file_object(client: object, path: str, position: np.ndarray, orienta
     return int(body)
 
 
+def _shape_volume(client: object, body: int, link: int, shape: tuple) -> float:
+    """Volume (m³) of one collision shape of a loaded body, from PyBullet's own description of it."""
+    c = client
+    geometry, dimensions = shape[2], shape[3]
+    if geometry == c.GEOM_BOX:  # type: ignore[attr-defined]
+        return float(np.prod(dimensions))
+    if geometry == c.GEOM_SPHERE:  # type: ignore[attr-defined]
+        return 4.0 / 3.0 * math.pi * dimensions[0] ** 3
+    if geometry in (c.GEOM_CYLINDER, c.GEOM_CAPSULE):  # type: ignore[attr-defined]
+        length, radius = dimensions[0], dimensions[1]
+        cap = 4.0 / 3.0 * math.pi * radius ** 3 if geometry == c.GEOM_CAPSULE else 0.0  # type: ignore[attr-defined]
+        return math.pi * radius ** 2 * length + cap
+    if geometry == c.GEOM_MESH:  # type: ignore[attr-defined]
+        from scipy.spatial import ConvexHull, QhullError
+
+        _, vertices = c.getMeshData(body, link)  # type: ignore[attr-defined]  # the collision hull's vertices
+        try:
+            return float(ConvexHull(np.asarray(vertices)).volume) if len(vertices) >= 4 else 0.0
+        except QhullError:  # flat or degenerate
+            return 0.0
+    return 0.0
+
+
+def body_volume(client: object, body: int, link: int) -> float:
+    """Volume of a link's collision geometry, cubic metres (meshes: their convex hull, as simulated)."""
+    return sum(_shape_volume(client, body, link, shape)
+               for shape in client.getCollisionShapeData(body, link))  # type: ignore[attr-defined]
+
+
+def _set_mass_from_volume(client: object, body: int, name: str, density: float) -> None:
+    """Give every link of a loaded file mass = collision volume × density, keeping its inertia's shape."""
+    c = client
+    total = 0.0
+    for link in range(-1, c.getNumJoints(body)):  # type: ignore[attr-defined]
+        volume = body_volume(c, body, link)
+        old_mass, _, inertia = c.getDynamicsInfo(body, link)[:3]  # type: ignore[attr-defined]
+        if volume <= 0.0 or old_mass <= 0.0:
+            continue  # no collision geometry, or a fixed base: leave it
+        mass = density * volume
+        c.changeDynamics(body, link, mass=mass,  # type: ignore[attr-defined]
+                         localInertiaDiagonal=[i * mass / old_mass for i in inertia])
+        total += mass
+    if total <= 0.0:
+        raise ValueError(f"object file {name!r} has no collision volume to weigh (mass = volume x density)")
+
+
 def create_object(
     client: object,
     name: str,
     position: np.ndarray,
     orientation: np.ndarray,
     color: tuple[float, float, float, float] | None = None,
-    lateral_friction: float = 0.8,
+    contact: ContactModel = DEFAULT_CONTACT,
 ) -> int:
     """Add a catalogue shape or an object file to a PyBullet client.
+
+    Every link weighs its collision volume × ``contact.density`` and gets the contact model's
+    lateral, rolling and spinning friction, catalogue shapes and files alike.
 
     :param name: catalogue shape name (see :func:`shape_names`) or a ``.urdf``/``.obj``/``.stl`` path.
     :param position: world position ``(3,)`` of the shape frame (catalogue shapes: the bottom centre).
@@ -282,11 +358,13 @@ def create_object(
     orientation = np.asarray(orientation, dtype=np.float64)
     if is_object_file(name):
         body = _create_file_object(client, name, position, orientation, color)
+        _set_mass_from_volume(client, body, name, contact.density)
     else:
-        body = _create_catalogue_object(client, ALL_SHAPES[name], position, orientation, color or PALETTE[0])
+        body = _create_catalogue_object(client, ALL_SHAPES[name], position, orientation, color or PALETTE[0],
+                                        contact.density)
     for link in range(-1, client.getNumJoints(body)):  # type: ignore[attr-defined]
-        client.changeDynamics(body, link, lateralFriction=lateral_friction, spinningFriction=0.001,  # type: ignore[attr-defined]
-                              rollingFriction=0.0001)
+        client.changeDynamics(body, link, lateralFriction=contact.lateral_friction,  # type: ignore[attr-defined]
+                              spinningFriction=contact.spinning_friction, rollingFriction=contact.rolling_friction)
     # Objects at rest sleep (contact wakes them): resting clutter then costs almost no solver time.
     client.changeDynamics(body, -1, activationState=client.ACTIVATION_STATE_ENABLE_SLEEPING)  # type: ignore[attr-defined]
     return body

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT
 from sb3_pushgrasp.sim.simulator import Simulator
 
 __all__ = ["MoveResult", "Panda"]
@@ -28,11 +29,21 @@ FINGER_OPEN = 0.04  # metres per finger
 
 @dataclass(frozen=True)
 class MoveResult:
-    """Outcome of a bounded motion: whether the tool reached the goal, steps used, final error (m)."""
+    """Outcome of a bounded motion.
+
+    :param reached: the tool ended within tolerance of the goal.
+    :param steps: physics steps used.
+    :param error: final distance to the goal, metres.
+    :param stopped_by_contact: a guarded move stopped because the contact force passed its limit.
+    :param peak_force: largest contact force on the arm and hand seen during a guarded move, newtons
+        (0 for an unguarded move, which does not measure it).
+    """
 
     reached: bool
     steps: int
     error: float
+    stopped_by_contact: bool = False
+    peak_force: float = 0.0
 
 
 def hand_orientation(client: object, finger_angle: float) -> tuple[float, ...]:
@@ -51,11 +62,12 @@ class Panda:
 
     :param sim: the simulator it lives in (registered there as ``name``).
     :param base_position: world position of the base, metres.
-    :param finger_force: gripper closing force per finger, newtons.
+    :param finger_force: gripper closing force per finger, newtons (default: the Franka Hand's
+        continuous grasping force, :attr:`ContactModel.grip_force`).
     """
 
     def __init__(self, sim: Simulator, base_position: tuple[float, float, float] = (0.0, 0.0, 0.0),
-                 finger_force: float = 60.0, name: str = "panda") -> None:
+                 finger_force: float = DEFAULT_CONTACT.grip_force, name: str = "panda") -> None:
         self.sim = sim
         self.client = sim.client
         self.name = name
@@ -93,6 +105,11 @@ class Panda:
     def finger_opening(self) -> float:
         """Distance between the fingers, metres (0 = fully closed, 0.08 = open)."""
         return float(sum(s[0] for s in self.client.getJointStates(self.body, FINGER_JOINTS)))
+
+    def contact_force(self) -> float:
+        """Total normal force on the arm and hand from every other body (objects, table), newtons."""
+        return float(sum(contact[9] for contact in self.client.getContactPoints(bodyA=self.body)
+                         if contact[2] != self.body))
 
     def finger_bodies_in_contact(self) -> set[int]:
         """Ids of bodies touching either finger."""
@@ -153,37 +170,44 @@ class Panda:
                                               forces=[self.finger_force] * 2)
 
     def move_tool(self, position: np.ndarray, orientation: tuple[float, ...], max_steps: int = 400,
-                  waypoint_spacing: float = 0.01, tolerance: float = 0.004, steps_per_waypoint: int = 6) -> MoveResult:
+                  waypoint_spacing: float = 0.01, tolerance: float = 0.004, steps_per_waypoint: int = 6,
+                  force_limit: float | None = None) -> MoveResult:
         """Move the tool along a straight line to ``position`` under physics, within ``max_steps``.
 
-        :return: ``reached`` is False where the budget ran out first (blocked or unreachable).
+        The tool advances ``waypoint_spacing`` metres every ``steps_per_waypoint`` physics steps
+        (at 240 Hz, 1 cm per 6 steps is 0.4 m/s).
+
+        :param force_limit: newtons; a guarded move checks the contact force on the arm and hand
+            after every physics step and stops where it passes the limit, holding that pose, as
+            the Panda's collision reflex does. ``None``: unguarded.
+        :return: ``reached`` is False where the budget ran out first (blocked or unreachable) or
+            the guard stopped the move (then ``stopped_by_contact``).
         """
         start = self.tool_pose()[0]
         goal = np.asarray(position, dtype=np.float64)
         count = max(1, math.ceil(np.linalg.norm(goal - start) / waypoint_spacing))
-        steps = 0
+        guard = _Guard(self, force_limit)
         for k in range(1, count + 1):
-            waypoint = start + (goal - start) * k / count
-            joints = self.client.calculateInverseKinematics(self.body, TOOL_LINK, list(waypoint), list(orientation),
-                                                            maxNumIterations=50, residualThreshold=1e-5)
-            self._hold(np.array(joints[:7]))
-            budget = min(steps_per_waypoint, max_steps - steps)
-            self.sim.step(budget)
-            steps += budget
-            if steps >= max_steps:
+            if guard.steps >= max_steps:
                 break
-        while steps < max_steps:
-            error = float(np.linalg.norm(self.tool_pose()[0] - goal))
-            if error < tolerance:
-                break
-            joints = self.client.calculateInverseKinematics(self.body, TOOL_LINK, list(goal), list(orientation),
-                                                            maxNumIterations=50, residualThreshold=1e-5)
-            self._hold(np.array(joints[:7]))
-            chunk = min(4, max_steps - steps)
-            self.sim.step(chunk)
-            steps += chunk
-        error = float(np.linalg.norm(self.tool_pose()[0] - goal))
-        return MoveResult(reached=error < tolerance, steps=steps, error=error)
+            self._hold_tool(start + (goal - start) * k / count, orientation)
+            if guard.step(min(steps_per_waypoint, max_steps - guard.steps)):
+                return guard.result(goal)
+        while guard.steps < max_steps and np.linalg.norm(self.tool_pose()[0] - goal) >= tolerance:
+            self._hold_tool(goal, orientation)
+            if guard.step(min(4, max_steps - guard.steps)):
+                return guard.result(goal)
+        return guard.result(goal, tolerance)
+
+    def _hold_tool(self, position: np.ndarray, orientation: tuple[float, ...]) -> None:
+        """Servo the arm towards the joints that put the tool at ``position`` (one IK solve)."""
+        joints = self.client.calculateInverseKinematics(self.body, TOOL_LINK, list(position), list(orientation),
+                                                        maxNumIterations=50, residualThreshold=1e-5)
+        self._hold(np.array(joints[:7]))
+
+    def stop(self) -> None:
+        """Hold the arm where it is now (the collision reflex): its targets become its current joints."""
+        self._hold(self.joint_positions())
 
     def set_gripper(self, opening: float, max_steps: int = 120, settle_velocity: float = 0.002) -> int:
         """Drive both fingers towards ``opening`` (metres between fingers) until they stop; steps used."""
@@ -205,3 +229,38 @@ class Panda:
 
     def close_gripper(self, max_steps: int = 160) -> int:
         return self.set_gripper(0.0, max_steps)
+
+
+class _Guard:
+    """Steps physics for one move, watching the contact force where a limit is set."""
+
+    def __init__(self, robot: Panda, force_limit: float | None) -> None:
+        if force_limit is not None and not (math.isfinite(force_limit) and force_limit > 0):
+            raise ValueError(f"force_limit must be a positive number of newtons or None, got {force_limit!r}")
+        self.robot = robot
+        self.force_limit = force_limit
+        self.steps = 0
+        self.peak = 0.0
+        self.tripped = False
+
+    def step(self, count: int) -> bool:
+        """Advance ``count`` steps (fewer where the guard trips); True once it has tripped."""
+        if self.force_limit is None:
+            self.robot.sim.step(count)
+            self.steps += count
+            return False
+        for _ in range(count):
+            self.robot.sim.step(1)
+            self.steps += 1
+            force = self.robot.contact_force()
+            self.peak = max(self.peak, force)
+            if force > self.force_limit:
+                self.robot.stop()
+                self.tripped = True
+                return True
+        return False
+
+    def result(self, goal: np.ndarray, tolerance: float = 0.0) -> MoveResult:
+        error = float(np.linalg.norm(self.robot.tool_pose()[0] - goal))
+        reached = not self.tripped and error < tolerance
+        return MoveResult(reached, self.steps, error, self.tripped, self.peak)

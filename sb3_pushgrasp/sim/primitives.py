@@ -1,7 +1,12 @@
 """The two motion primitives, push and grasp, as bounded sequences of Panda moves.
 
 Free-space travel (home to above the target and back) is a teleport of the arm, since nothing
-is there to hit; every motion near the objects runs under physics with a step budget.
+is there to hit; every motion near the objects runs under physics with a step budget. Motions
+near objects are guarded (DESIGN §4a): a descent stops where the contact force on the arm and
+hand passes :attr:`ContactModel.descent_force_limit`, a push stroke where it passes
+:attr:`ContactModel.push_force_limit`. The last :data:`GUARDED_ZONE` of a descent runs at the
+contact speed (0.1 m/s), slow enough that the force when the hand meets something stays near the
+limit instead of spiking far past it within one physics step.
 """
 
 from __future__ import annotations
@@ -11,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sb3_pushgrasp.sim.panda import Panda, hand_orientation
+from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT, ContactModel
+from sb3_pushgrasp.sim.panda import MoveResult, Panda, hand_orientation
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
 
 __all__ = ["GraspResult", "PushResult", "grasp", "push"]
@@ -19,8 +25,16 @@ __all__ = ["GraspResult", "PushResult", "grasp", "push"]
 APPROACH_CLEARANCE = 0.12  # metres above the target where the hand appears before descending
 MIN_APPROACH_HEIGHT = 0.22  # metres above the table: higher than any stack in a scene
 LIFT_HEIGHT = 0.25  # metres above the table after a grasp
+LIFT_SLOW = 0.05  # metres of the lift at 0.2 m/s before full speed
 HELD_CLEARANCE = 0.05  # a held object's lowest point must be this far above the table, metres
 CLOSED_OPENING = 0.002  # fingers closer than this (metres) hold nothing
+GUARDED_ZONE = 0.06  # metres above a descent's target: from here on the hand moves at 0.1 m/s
+# Contact speed: 2.5 mm per 6 physics steps at 240 Hz = 0.1 m/s. At 0.1 m/s the contact force when a
+# fingertip lands on a block peaks at about 25 N against a 20 N limit; at 0.2 m/s, about 100 N.
+CONTACT_SPACING, CONTACT_STEPS = 0.0025, 6
+# After a guard stops a grasp's descent, the hand backs off this far (metres) and until the contact
+# force is below RELEASE_FORCE (newtons), then closes there.
+BACK_OFF, RELEASE_FORCE = 0.004, 2.0
 
 
 @dataclass(frozen=True)
@@ -32,6 +46,7 @@ class GraspResult:
     :param object_name: simulator name of the grasped object, or None.
     :param reason: why it failed or was not executed ("" on success).
     :param steps: physics steps used.
+    :param descent_force: largest contact force on the arm and hand during the descent, newtons.
     """
 
     executed: bool
@@ -39,15 +54,23 @@ class GraspResult:
     object_name: str | None
     reason: str
     steps: int
+    descent_force: float = 0.0
 
 
 @dataclass(frozen=True)
 class PushResult:
-    """Outcome of :func:`push`: executed or not (and why), and physics steps used."""
+    """Outcome of :func:`push`.
+
+    :param executed: False where the push could not start (unreachable, descent blocked).
+    :param reason: why it was not executed or stopped short ("" otherwise).
+    :param steps: physics steps used.
+    :param peak_force: largest contact force on the arm and hand during descent and stroke, newtons.
+    """
 
     executed: bool
     reason: str
     steps: int
+    peak_force: float = 0.0
 
 
 def _check_target(x: float, y: float, z: float, angle: float, bounds: WorkspaceBounds, angle_name: str) -> None:
@@ -75,6 +98,39 @@ def _teleport_above(robot: Panda, x: float, y: float, z: float, orientation: tup
     return True
 
 
+def _guarded_descent(robot: Panda, target: np.ndarray, orientation: tuple[float, ...], force_limit: float,
+                     max_steps: int, tolerance: float = 0.004) -> MoveResult:
+    """Descend straight down to ``target``: quickly to :data:`GUARDED_ZONE` above it, then at
+    0.1 m/s; both parts stop where the contact force passes ``force_limit``."""
+    above = target + np.array([0.0, 0.0, GUARDED_ZONE])
+    fast = MoveResult(True, 0, 0.0)
+    if robot.tool_pose()[0][2] > above[2]:
+        fast = robot.move_tool(above, orientation, max_steps=max_steps, tolerance=0.002, force_limit=force_limit)
+        if fast.stopped_by_contact:
+            return fast
+    slow = robot.move_tool(target, orientation, max_steps=max(0, max_steps - fast.steps), tolerance=tolerance,
+                           waypoint_spacing=CONTACT_SPACING, steps_per_waypoint=CONTACT_STEPS, force_limit=force_limit)
+    return MoveResult(slow.reached, fast.steps + slow.steps, slow.error, slow.stopped_by_contact,
+                      max(fast.peak_force, slow.peak_force))
+
+
+def _back_off(robot: Panda, orientation: tuple[float, ...], release_force: float = RELEASE_FORCE,
+              clearance: float = BACK_OFF, max_distance: float = 0.01, increment: float = 0.001) -> int:
+    """After a guard tripped, raise the hand ``clearance`` metres, and on in ``increment`` steps until
+    the contact force is below ``release_force`` (newtons) or it rose ``max_distance``; physics steps used.
+
+    Otherwise the fingertips rest on what stopped them, and closing fingers drag it along.
+    """
+    start = robot.tool_pose()[0]
+    steps = 0
+    for k in range(1, round(max_distance / increment) + 1):
+        if k * increment > clearance and robot.contact_force() < release_force:
+            break
+        steps += robot.move_tool(start + np.array([0.0, 0.0, k * increment]), orientation, max_steps=CONTACT_STEPS,
+                                 waypoint_spacing=increment, steps_per_waypoint=CONTACT_STEPS).steps
+    return steps
+
+
 def _held_object(robot: Panda, table_z: float) -> str | None:
     """Name of a scene object held between the fingers, lifted clear of the table."""
     if robot.finger_opening() < CLOSED_OPENING:
@@ -88,12 +144,15 @@ def _held_object(robot: Panda, table_z: float) -> str | None:
 
 
 def grasp(robot: Panda, x: float, y: float, z: float, angle: float,
-          bounds: WorkspaceBounds = DEFAULT_BOUNDS, max_steps: int = 1200) -> GraspResult:
-    """Top-down grasp: approach above, descend to ``z``, close, lift; the held object is removed.
+          bounds: WorkspaceBounds = DEFAULT_BOUNDS, max_steps: int = 1200,
+          contact: ContactModel = DEFAULT_CONTACT) -> GraspResult:
+    """Top-down grasp: approach above, guarded descent to ``z``, close where the hand stopped, lift;
+    the held object is removed.
 
     :param x, y, z: world target of the point between the fingertips, metres (inside ``bounds``).
     :param angle: direction along which the fingers close, radians counter-clockwise from +x.
     :param max_steps: physics step budget for the whole primitive.
+    :param contact: the force limit of the descent (``descent_force_limit``).
     """
     _check_target(x, y, z, angle, bounds, "angle")
     orientation = hand_orientation(robot.client, angle)
@@ -102,9 +161,15 @@ def grasp(robot: Panda, x: float, y: float, z: float, angle: float,
         robot.home()
         return GraspResult(False, False, None, "target out of the arm's reach", 0)
     steps = robot.open_gripper(max_steps=40)
-    descent = robot.move_tool(np.array([x, y, z]), orientation, max_steps=max_steps // 3)
+    descent = _guarded_descent(robot, np.array([x, y, z]), orientation, contact.descent_force_limit, max_steps // 3)
     steps += descent.steps
+    if descent.stopped_by_contact:
+        steps += _back_off(robot, orientation)
     steps += robot.close_gripper(max_steps=min(160, max(0, max_steps - steps)))
+    # The first LIFT_SLOW metres at 0.2 m/s: a snatch at full speed drags the neighbours along.
+    lift_start = robot.tool_pose()[0]
+    steps += robot.move_tool(lift_start + np.array([0.0, 0.0, LIFT_SLOW]), orientation,
+                             max_steps=max(0, max_steps - steps), waypoint_spacing=0.005).steps
     lift = robot.move_tool(np.array([x, y, bounds.z[0] + LIFT_HEIGHT]), orientation,
                            max_steps=max(0, max_steps - steps), waypoint_spacing=0.02)
     steps += lift.steps
@@ -114,17 +179,20 @@ def grasp(robot: Panda, x: float, y: float, z: float, angle: float,
     robot.home()
     if held is None:
         reason = "nothing held after the lift" + ("" if descent.reached else " (descent blocked)")
-        return GraspResult(True, False, None, reason, steps)
-    return GraspResult(True, True, held, "", steps)
+        return GraspResult(True, False, None, reason, steps, descent.peak_force)
+    return GraspResult(True, True, held, "", steps, descent.peak_force)
 
 
 def push(robot: Panda, x: float, y: float, z: float, direction: float, distance: float = 0.05,
-         bounds: WorkspaceBounds = DEFAULT_BOUNDS, max_steps: int = 1200) -> PushResult:
-    """Push with closed fingers: descend at ``(x, y, z)``, move ``distance`` along ``direction``, retract.
+         bounds: WorkspaceBounds = DEFAULT_BOUNDS, max_steps: int = 1200,
+         contact: ContactModel = DEFAULT_CONTACT) -> PushResult:
+    """Push with closed fingers: guarded descent at ``(x, y, z)``, a guarded stroke of ``distance``
+    along ``direction``, retract.
 
     :param direction: push direction, radians counter-clockwise from world +x.
     :param distance: push length, metres (the paper: 0.05).
     :param max_steps: physics step budget for the whole primitive.
+    :param contact: force limits of the descent and of the stroke.
     """
     _check_target(x, y, z, direction, bounds, "direction")
     if not (isinstance(distance, (int, float)) and math.isfinite(distance) and 0 < distance <= 0.3):
@@ -136,16 +204,23 @@ def push(robot: Panda, x: float, y: float, z: float, direction: float, distance:
         robot.home()
         return PushResult(False, "start out of the arm's reach", 0)
     steps = robot.close_gripper(max_steps=40)
-    descent = robot.move_tool(np.array([x, y, z]), orientation, max_steps=max_steps // 3, tolerance=0.01)
+    descent = _guarded_descent(robot, np.array([x, y, z]), orientation, contact.descent_force_limit, max_steps // 3,
+                               tolerance=0.01)
     steps += descent.steps
     if not descent.reached:
         robot.move_tool(np.array([x, y, _approach_height(z)]), orientation, max_steps=120, waypoint_spacing=0.03)
         robot.home()
-        return PushResult(False, f"descent blocked {descent.error * 100:.1f} cm above the start", steps)
+        return PushResult(False, f"descent blocked {descent.error * 100:.1f} cm above the start", steps,
+                          descent.peak_force)
     end = np.array([x + distance * math.cos(direction), y + distance * math.sin(direction), z])
-    stroke = robot.move_tool(end, orientation, max_steps=max(0, max_steps - steps - 120), waypoint_spacing=0.005)
+    stroke = robot.move_tool(end, orientation, max_steps=max(0, max_steps - steps - 120), waypoint_spacing=0.005,
+                             force_limit=contact.push_force_limit)
     steps += stroke.steps
-    retract = robot.move_tool(end + np.array([0.0, 0.0, 0.1]), orientation, max_steps=120)
+    retract_from = robot.tool_pose()[0]
+    retract = robot.move_tool(retract_from + np.array([0.0, 0.0, 0.1]), orientation, max_steps=120)
     steps += retract.steps
     robot.home()
-    return PushResult(True, "" if stroke.reached else "push stroke stopped short", steps)
+    peak = max(descent.peak_force, stroke.peak_force)
+    if stroke.stopped_by_contact:
+        return PushResult(True, f"push stroke stopped by a contact force over {contact.push_force_limit:g} N", steps, peak)
+    return PushResult(True, "" if stroke.reached else "push stroke stopped short", steps, peak)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT, ContactModel
 from sb3_pushgrasp.sim.objects import ALL_SHAPES, PALETTE, check_object_name, create_object, is_object_file, shape_names
 from sb3_pushgrasp.sim.simulator import Simulator
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
@@ -305,9 +306,9 @@ def _support_height(sim: Simulator, low: np.ndarray, high: np.ndarray, ignore: i
     return top
 
 
-def _place(sim: Simulator, spec: ObjectSpec, name: str) -> None:
+def _place(sim: Simulator, spec: ObjectSpec, name: str, contact: ContactModel) -> None:
     orientation = np.array(sim.client.getQuaternionFromEuler([0.0, 0.0, spec.yaw]))
-    body = create_object(sim.client, spec.shape, np.array([spec.x, spec.y, 0.6]), orientation, spec.color)
+    body = create_object(sim.client, spec.shape, np.array([spec.x, spec.y, 0.6]), orientation, spec.color, contact)
     sim.add_body(name, body, is_object=True)
     low, high = sim.aabb(name)
     bottom = (_support_height(sim, low, high, body) + DROP_GAP) if spec.z is None else spec.z + 0.0005
@@ -332,15 +333,17 @@ def remove_objects_outside(sim: Simulator, bounds: WorkspaceBounds) -> list[str]
 
 
 def build_scene(sim: Simulator, spec: SceneSpec, bounds: WorkspaceBounds = DEFAULT_BOUNDS,
-                steps_per_object: int = 120, settle_steps: int = 600) -> list[str]:
+                steps_per_object: int = 120, settle_steps: int = 600,
+                contact: ContactModel = DEFAULT_CONTACT) -> list[str]:
     """Add a scene's objects one by one, settle, and discard what left the workspace.
 
     :param steps_per_object: physics budget for each object to land before the next comes.
     :param settle_steps: physics budget for the final settling.
+    :param contact: density and friction of the objects.
     :return: names of the objects left in the workspace.
     """
     for index, obj in enumerate(spec.objects):
-        _place(sim, obj, _object_name(index, obj.shape))
+        _place(sim, obj, _object_name(index, obj.shape), contact)
         sim.settle(max_steps=steps_per_object)
     sim.settle(max_steps=settle_steps)
     remove_objects_outside(sim, bounds)

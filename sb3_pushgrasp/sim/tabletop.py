@@ -8,6 +8,7 @@ from contextlib import nullcontext
 import numpy as np
 
 from sb3_pushgrasp.sim.cameras import CameraConfig, CameraImage, capture_heightmap, make_rig
+from sb3_pushgrasp.sim.contact import ContactModel
 from sb3_pushgrasp.sim.panda import Panda
 from sb3_pushgrasp.sim.scenes import SceneSpec, build_scene
 from sb3_pushgrasp.sim.simulator import Simulator
@@ -23,11 +24,14 @@ class Tabletop:
     :param heightmap_size: heightmap pixels per side.
     :param camera_image_size: ``(width, height)`` for a named rig.
     :param mode: simulator mode, ``"direct"`` or ``"gui"``.
+    :param contact: the contact constants (force limits, grip force, density, friction) as a
+        :class:`ContactModel`, a dict of its fields, or None for the defaults.
     """
 
     def __init__(self, cameras: str | Sequence[CameraConfig] = "dual", heightmap_size: int = 224,
                  camera_image_size: tuple[int, int] = (640, 480), bounds: WorkspaceBounds = DEFAULT_BOUNDS,
-                 mode: str = "direct") -> None:
+                 mode: str = "direct", contact: ContactModel | dict | None = None) -> None:
+        self.contact = ContactModel.from_value(contact)
         if isinstance(cameras, str):
             self.cameras = make_rig(cameras, bounds, camera_image_size)
         else:
@@ -37,7 +41,7 @@ class Tabletop:
         self.bounds = bounds
         self.grid = HeightmapGrid(bounds, heightmap_size)
         self.sim = Simulator(mode)
-        self.robot = Panda(self.sim)
+        self.robot = self._new_robot()
 
     def load_scene(self, spec: SceneSpec) -> list[str]:
         """Rebuild the world with ``spec``, settled, arm at home; names of the objects kept.
@@ -45,8 +49,11 @@ class Tabletop:
         The world is rebuilt from nothing, so a spec always gives the same scene.
         """
         self.sim.reset()
-        self.robot = Panda(self.sim)
-        return build_scene(self.sim, spec, self.bounds)
+        self.robot = self._new_robot()
+        return build_scene(self.sim, spec, self.bounds, contact=self.contact)
+
+    def _new_robot(self) -> Panda:
+        return Panda(self.sim, finger_force=self.contact.grip_force)
 
     def observe(self, rng: np.random.Generator | None = None, hide_robot: bool = True) -> tuple[Heightmap, list[CameraImage]]:
         """Capture every camera and fuse: the heightmap and the raw images.
