@@ -26,6 +26,7 @@ __all__ = [
     "SceneSpec",
     "build_scene",
     "generate_scene",
+    "packed_scene",
     "parse_mix",
     "read_scene_file",
     "remove_objects_outside",
@@ -33,9 +34,11 @@ __all__ = [
     "write_scene_file",
 ]
 
-SCENARIOS = ("random", "gathering", "covering")
+SCENARIOS = ("random", "gathering", "covering", "packed")
 MIX_PATTERN = re.compile(r"^(\d+)U\+(\d+)K$")
 DROP_GAP = 0.004  # metres between a dropped object and what it lands on
+PACKED_GAP = 0.0005  # metres between neighbours in a packed scene (the issue: gaps of at most 1 mm)
+PACKED_GROUPS = ("row", "block", "enclosed", "leaning")
 GENERIC_RADIUS = 0.035  # footprint radius assumed for objects loaded from files, metres
 
 
@@ -123,8 +126,9 @@ def _footprint(shape: str, yaw: float) -> tuple[float, float]:
     return (depth, width) if round(yaw / (math.pi / 2)) % 2 else (width, depth)
 
 
-def _cluster(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBounds, gap: float = 0.002) -> list[ObjectSpec]:
-    """Objects side by side in rows (shelf packing), each axis-aligned or turned by 90 degrees."""
+def _shelf_pack(rng: np.random.Generator, shapes: list[str], gap: float) -> list[tuple[str, float, float, float]]:
+    """Shapes side by side in rows (shelf packing) about the origin, each axis-aligned or turned by
+    90 degrees: ``(shape, x, y, yaw)`` per shape, in order."""
     yaws = [float(rng.integers(0, 4)) * math.pi / 2 for _ in shapes]
     sizes = [_footprint(s, a) for s, a in zip(shapes, yaws, strict=True)]
     row_limit = 1.15 * math.sqrt(sum((w + gap) * (d + gap) for w, d in sizes))
@@ -137,20 +141,34 @@ def _cluster(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBound
         rows[-1].append(k)
         widths[-1] += w + gap
     depths = [max(sizes[k][1] for k in row) + gap for row in rows]
-    half_x, half_y = max(widths) / 2, sum(depths) / 2
+    placed: list[tuple[str, float, float, float]] = [("", 0.0, 0.0, 0.0)] * len(shapes)
+    y = -sum(depths) / 2
+    for row, row_depth, row_width in zip(rows, depths, widths, strict=True):
+        x = -row_width / 2
+        for k in row:
+            w = sizes[k][0]
+            placed[k] = (shapes[k], x + w / 2, y + row_depth / 2, yaws[k])
+            x += w + gap
+        y += row_depth
+    return placed
+
+
+def _extent(placed: list[tuple[str, float, float, float]]) -> tuple[float, float]:
+    """Half extents (x, y) of a local layout's footprints about the origin, metres."""
+    half_x = max(abs(x) + _footprint(s, a)[0] / 2 for s, x, _, a in placed)
+    half_y = max(abs(y) + _footprint(s, a)[1] / 2 for s, _, y, a in placed)
+    return half_x, half_y
+
+
+def _cluster(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBounds, gap: float = 0.002) -> list[ObjectSpec]:
+    """Objects side by side in rows (shelf packing) at a random place in the workspace."""
+    placed = _shelf_pack(rng, shapes, gap)
+    half_x, half_y = _extent(placed)
     centre_x = rng.uniform(bounds.x[0] + half_x + 0.02, bounds.x[1] - half_x - 0.02)
     centre_y = rng.uniform(bounds.y[0] + half_y + 0.02, bounds.y[1] - half_y - 0.02)
     colors = _colors(rng, len(shapes))
-    objects: list[ObjectSpec | None] = [None] * len(shapes)
-    y = centre_y - half_y
-    for row, row_depth, row_width in zip(rows, depths, widths, strict=True):
-        x = centre_x - row_width / 2
-        for k in row:
-            w = sizes[k][0]
-            objects[k] = ObjectSpec(shapes[k], x + w / 2, y + row_depth / 2, 0.0, yaws[k], colors[k])
-            x += w + gap
-        y += row_depth
-    return [o for o in objects if o is not None]
+    return [ObjectSpec(shape, centre_x + x, centre_y + y, 0.0, yaw, color)
+            for (shape, x, y, yaw), color in zip(placed, colors, strict=True)]
 
 
 def gathering_scene(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBounds) -> SceneSpec:
@@ -173,6 +191,111 @@ def covering_scene(rng: np.random.Generator, shapes: list[str], bounds: Workspac
         top.append(ObjectSpec(shape, under.x + float(jitter[0]), under.y + float(jitter[1]), None,
                               float(rng.uniform(0, 2 * math.pi)), colors[base_count + k]))
     return SceneSpec((*base, *top), "covering")
+
+
+# -- packed: the challenging arrangements of issue 10 --------------------------------------------
+_Local = list[tuple[str, float, float, float, float | None]]  # shape, x, y, yaw, z (None: dropped)
+
+
+def _row_group(rng: np.random.Generator, shapes: list[str]) -> _Local:
+    """Shapes in one line along local x, touching (gaps of PACKED_GAP)."""
+    yaws = [float(rng.integers(0, 2)) * math.pi / 2 for _ in shapes]
+    widths = [_footprint(s, a)[0] for s, a in zip(shapes, yaws, strict=True)]
+    x = -(sum(widths) + PACKED_GAP * (len(shapes) - 1)) / 2
+    local: _Local = []
+    for shape, yaw, width in zip(shapes, yaws, widths, strict=True):
+        local.append((shape, x + width / 2, 0.0, yaw, 0.0))
+        x += width + PACKED_GAP
+    return local
+
+
+def _block_group(rng: np.random.Generator, shapes: list[str]) -> _Local:
+    """Shapes shelf-packed into a compact block (rows touching rows)."""
+    return [(shape, x, y, yaw, 0.0) for shape, x, y, yaw in _shelf_pack(rng, shapes, PACKED_GAP)]
+
+
+def _enclosed_group(rng: np.random.Generator, shapes: list[str]) -> _Local:
+    """The first shape in the middle, up to four others touching it on its four sides."""
+    centre = shapes[0]
+    yaw = float(rng.integers(0, 2)) * math.pi / 2
+    width, depth = _footprint(centre, yaw)
+    local: _Local = [(centre, 0.0, 0.0, yaw, 0.0)]
+    for shape, (dx, dy) in zip(shapes[1:5], ((1, 0), (-1, 0), (0, 1), (0, -1)), strict=False):
+        # Turn each neighbour so its long side lies against the middle one.
+        side_yaw = 0.0 if dy else math.pi / 2
+        w, d = _footprint(shape, side_yaw)
+        x = dx * (width / 2 + PACKED_GAP + w / 2)
+        y = dy * (depth / 2 + PACKED_GAP + d / 2)
+        local.append((shape, x, y, side_yaw, 0.0))
+    return local
+
+
+def _leaning_group(rng: np.random.Generator, shapes: list[str]) -> _Local:
+    """The second shape dropped half over the edge of the first, so that it comes to lean on it."""
+    base, leaner = shapes[0], shapes[1]
+    base_width = _footprint(base, 0.0)[0]
+    leaner_length = _footprint(leaner, 0.0)[0]
+    offset = base_width / 2 + 0.3 * leaner_length
+    return [(base, 0.0, 0.0, 0.0, 0.0), (leaner, offset, 0.0, 0.0, None)]
+
+
+_GROUP_BUILDERS = {"row": _row_group, "block": _block_group, "enclosed": _enclosed_group, "leaning": _leaning_group}
+_GROUP_SIZES = {"row": (2, 5), "block": (4, 9), "enclosed": (3, 5), "leaning": (2, 2)}
+
+
+def _group_kinds(rng: np.random.Generator, count: int) -> list[tuple[str, int]]:
+    """Split ``count`` objects into packed groups, ``(kind, size)`` each. Objects too few for the
+    kind drawn last join the group before as a block (a scene of one object is a row of one)."""
+    groups: list[tuple[str, int]] = []
+    left = count
+    while left > 0:
+        kind = PACKED_GROUPS[int(rng.integers(len(PACKED_GROUPS)))]
+        low, high = _GROUP_SIZES[kind]
+        if left < low:
+            if groups:
+                groups[-1] = ("block", groups[-1][1] + left)
+            else:
+                groups.append(("row", left))
+            break
+        size = int(rng.integers(low, min(high, left) + 1))
+        groups.append((kind, size))
+        left -= size
+    return groups
+
+
+def _place_groups(rng: np.random.Generator, groups: list[_Local], bounds: WorkspaceBounds) -> list[_Local]:
+    """Turn each group by a random yaw and put it at a random place apart from the others."""
+    placed: list[tuple[float, float, float]] = []  # centre x, y and radius of each group
+    result: list[_Local] = []
+    for local in groups:
+        radius = max(math.hypot(x, y) + _radius(shape) for shape, x, y, _, _ in local)
+        turn = float(rng.uniform(0, 2 * math.pi))
+        low = np.array([bounds.x[0], bounds.y[0]]) + radius + 0.01
+        high = np.array([bounds.x[1], bounds.y[1]]) - radius - 0.01
+        centre = rng.uniform(low, np.maximum(high, low))
+        for _ in range(200):
+            if all(math.dist(centre, (cx, cy)) > radius + r + 0.01 for cx, cy, r in placed):
+                break
+            centre = rng.uniform(low, np.maximum(high, low))
+        placed.append((float(centre[0]), float(centre[1]), radius))
+        cos, sin = math.cos(turn), math.sin(turn)
+        result.append([(shape, float(centre[0] + cos * x - sin * y), float(centre[1] + sin * x + cos * y),
+                        (yaw + turn) % (2 * math.pi), z) for shape, x, y, yaw, z in local])
+    return result
+
+
+def packed_scene(rng: np.random.Generator, shapes: list[str], bounds: WorkspaceBounds) -> SceneSpec:
+    """Objects in contact (gaps of 0.5 mm): rows, compact blocks, an object enclosed by others on
+    its four sides, and leaning pairs; each group turned by a random yaw and placed apart from the
+    others. A grasp into one of these must first make room, by a push."""
+    groups: list[_Local] = []
+    start = 0
+    for kind, size in _group_kinds(rng, len(shapes)):
+        groups.append(_GROUP_BUILDERS[kind](rng, shapes[start:start + size]))
+        start += size
+    colors = iter(_colors(rng, len(shapes)))
+    return SceneSpec(tuple(ObjectSpec(shape, x, y, z, yaw, next(colors))
+                           for group in _place_groups(rng, groups, bounds) for shape, x, y, yaw, z in group), "packed")
 
 
 def parse_mix(scenario: str) -> tuple[int, int] | None:
@@ -208,7 +331,7 @@ def generate_scene(
 ) -> SceneSpec:
     """A scene spec for a scenario.
 
-    :param scenario: ``"random"``, ``"gathering"``, ``"covering"``, a mix such as ``"3U+3K"``
+    :param scenario: ``"random"``, ``"gathering"``, ``"covering"``, ``"packed"``, a mix such as ``"3U+3K"``
         (novel + known catalogue shapes; ``num_objects`` is ignored), or a scene file path.
     :param rng: seeded generator; the same state gives the same spec.
     :param num_objects: objects per scene for the generated scenarios.
@@ -230,7 +353,8 @@ def generate_scene(
         if isinstance(num_objects, bool) or not isinstance(num_objects, (int, np.integer)) or not 1 <= num_objects <= 30:
             raise ValueError(f"num_objects must be an integer in [1, 30], got {num_objects!r}")
         shapes = _pick_shapes(rng, pool, int(num_objects))
-        generator = {"random": random_scene, "gathering": gathering_scene, "covering": covering_scene}[scenario]
+        generator = {"random": random_scene, "gathering": gathering_scene, "covering": covering_scene,
+                     "packed": packed_scene}[scenario]
         return generator(rng, shapes, bounds)
     if isinstance(scenario, str) and os.path.isfile(scenario):
         return read_scene_file(scenario)
@@ -312,8 +436,9 @@ def _place(sim: Simulator, spec: ObjectSpec, name: str, contact: ContactModel) -
     sim.add_body(name, body, is_object=True)
     low, high = sim.aabb(name)
     bottom = (_support_height(sim, low, high, body) + DROP_GAP) if spec.z is None else spec.z + 0.0005
+    # Keep the base's xy: a multi-part shape's base is its first part, off the shape frame at (x, y).
     position, _ = sim.pose(name)
-    sim.client.resetBasePositionAndOrientation(body, [spec.x, spec.y, position[2] - low[2] + bottom], orientation)
+    sim.client.resetBasePositionAndOrientation(body, [position[0], position[1], position[2] - low[2] + bottom], orientation)
 
 
 def _object_name(index: int, shape: str) -> str:
