@@ -55,10 +55,12 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.evaluate import evaluate, format_table
+    from sb3_pushgrasp.experiments.evaluate import evaluate, format_suite_table, format_table
 
     result = evaluate(_model_path(args.model), args.env, args.scenario, args.episodes, args.seed, args.output,
                       device=args.device)
+    if "per_file" in result:
+        print(format_suite_table(result["per_file"], result))
     print(format_table(result))
     print(f"wrote {result['output']}")
     return 0
@@ -127,7 +129,8 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True)
     scene = commands.add_parser("scene", help="build a scene and picture what the robot sees")
     scene.add_argument("--scenario", default="random",
-                       help="random, gathering, covering, a mix like 3U+3K, or a scene file (default: random)")
+                       help="random, gathering, covering, packed, challenging, a mix like 3U+3K, or a scene file "
+                            "(default: random)")
     scene.add_argument("--rig", default="dual", choices=["dual", "single", "top"], help="camera rig (default: dual)")
     scene.add_argument("--seed", type=int, default=0, help="scene seed (default: 0)")
     scene.add_argument("--num-objects", type=int, default=10, help="objects for generated scenarios (default: 10)")
@@ -154,8 +157,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate = commands.add_parser("evaluate", help="greedy policy on fresh seeds: grasp success, completion, ...")
     evaluate.add_argument("--model", help="model .zip (default: the shipped model)")
     evaluate.add_argument("--env", help="env id (default: the model's run.json, else PushGrasp-v0)")
-    evaluate.add_argument("--scenario", help="scenario (default: the model's)")
-    evaluate.add_argument("--episodes", type=int, default=30)
+    evaluate.add_argument("--scenario", help="scenario (default: the model's); 'challenging' plays every file of the "
+                          "shipped suite; a scene file's repeats after the first shift each object by a seeded +-3 mm")
+    evaluate.add_argument("--episodes", type=int, default=30, help="episodes (per file with 'challenging'; default: 30)")
     evaluate.add_argument("--seed", type=int, default=0)
     evaluate.add_argument("--output", help="JSON file (default: evaluation.json beside the model)")
     evaluate.add_argument("--device", default="auto")

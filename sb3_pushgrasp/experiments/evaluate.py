@@ -11,7 +11,8 @@ import numpy as np
 
 from sb3_pushgrasp.callbacks.grasp_metrics import episode_scores
 
-__all__ = ["EVAL_SEED_OFFSET", "EpisodeStats", "evaluate", "format_table", "load_model", "run_episodes", "summarize"]
+__all__ = ["EVAL_SEED_OFFSET", "EpisodeStats", "evaluate", "format_suite_table", "format_table", "load_model",
+           "run_episodes", "summarize"]
 
 EVAL_SEED_OFFSET = 1_000_000  # evaluation seeds start here: never used by a training run's resets
 
@@ -28,6 +29,7 @@ class EpisodeStats:
     grasps: int
     grasp_successes: int
     grasped_shapes: list[str]
+    objects_out: int = 0
 
 
 def load_model(model_path: str, env: Any = None, device: str = "auto") -> Any:
@@ -49,12 +51,26 @@ def load_model(model_path: str, env: Any = None, device: str = "auto") -> Any:
     return model
 
 
-def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: int = 1000) -> list[EpisodeStats]:
-    """Greedy episodes on seeds ``seed + EVAL_SEED_OFFSET + k``; each ends when the env says so."""
+def _episode_options(scene: Any, k: int, episode_seed: int) -> dict[str, Any] | None:
+    """Reset options of episode ``k`` for a fixed scene: as it is first, then jittered by the episode's seed."""
+    if scene is None:
+        return None
+    from sb3_pushgrasp.sim.scenes import jitter_scene
+
+    return {"scene": scene if k == 0 else jitter_scene(scene, np.random.default_rng(episode_seed))}
+
+
+def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: int = 1000,
+                 scene: Any = None) -> list[EpisodeStats]:
+    """Greedy episodes on seeds ``seed + EVAL_SEED_OFFSET + k``; each ends when the env says so.
+
+    :param scene: a :class:`~sb3_pushgrasp.sim.scenes.SceneSpec` to play in every episode: as it
+        is in the first, each object shifted by a seeded ±3 mm (``SCENE_JITTER``) in the others.
+    """
     results = []
     for k in range(episodes):
         episode_seed = seed + EVAL_SEED_OFFSET + k
-        obs, info = env.reset(seed=episode_seed)
+        obs, info = env.reset(seed=episode_seed, options=_episode_options(scene, k, episode_seed))
         stats = EpisodeStats(episode_seed, int(info.get("num_objects", 0)), 0, 0, 0, 0, 0, [])
         for _ in range(max_actions):  # bounded even if an env never truncates
             action, _ = model.predict(obs, deterministic=True)
@@ -68,6 +84,7 @@ def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: in
                 if info["grasp_success"]:
                     stats.grasped_shapes.append(str(info["grasped_shape"]))
             stats.objects_grasped = int(info["objects_grasped"])
+            stats.objects_out = int(info["objects_out"])
             if terminated or truncated:
                 break
         results.append(stats)
@@ -85,6 +102,7 @@ def summarize(episodes: list[EpisodeStats]) -> dict[str, float]:
         "action_efficiency": float(np.mean([score["action_efficiency"] for score in scores])),
         "actions_per_episode": float(np.mean([e.actions for e in episodes])),
         "pushes_per_episode": float(np.mean([e.pushes for e in episodes])),
+        "objects_out_per_episode": float(np.mean([e.objects_out for e in episodes])),
         "grasp_attempts": attempts,
     }
 
@@ -95,9 +113,21 @@ def format_table(summary: dict[str, float]) -> str:
             ("action efficiency", f"{summary['action_efficiency']:.1%}"),
             ("actions per episode", f"{summary['actions_per_episode']:.1f}"),
             ("pushes per episode", f"{summary['pushes_per_episode']:.1f}"),
+            ("objects out per episode", f"{summary['objects_out_per_episode']:.1f}"),
             ("episodes", f"{summary['episodes']}"), ("grasp attempts", f"{summary['grasp_attempts']}")]
     width = max(len(name) for name, _ in rows)
     return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
+
+
+def format_suite_table(per_file: dict[str, dict[str, float]], total: dict[str, float]) -> str:
+    """A Markdown table: one row per scene file of a suite and a total row."""
+    lines = ["| scene | episodes | grasp success | completion | actions / episode | pushes / episode | objects out / episode |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for name, row in [*per_file.items(), ("total", total)]:
+        lines.append(f"| {name} | {row['episodes']} | {row['grasp_success']:.1%} | {row['completion']:.1%} | "
+                     f"{row['actions_per_episode']:.1f} | {row['pushes_per_episode']:.1f} | "
+                     f"{row['objects_out_per_episode']:.1f} |")
+    return "\n".join(lines)
 
 
 def env_settings(model_path: str, env_id: str | None, scenario: str | None,
@@ -120,22 +150,49 @@ def env_settings(model_path: str, env_id: str | None, scenario: str | None,
     return env_id or run.get("env_id", "PushGrasp-v0"), kwargs
 
 
+def _scene_files(scenario: str | None) -> list[str]:
+    """The scene files an evaluation plays one by one: the whole suite for ``"challenging"``, one
+    file for a file path, none for a generated scenario."""
+    from sb3_pushgrasp.sim.scenes import CHALLENGING, challenging_suite
+
+    if scenario == CHALLENGING:
+        return challenging_suite()
+    return [scenario] if scenario is not None and os.path.isfile(scenario) else []
+
+
 def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = None, episodes: int = 30, seed: int = 0,
              output: str | None = None, env_overrides: dict[str, Any] | None = None, device: str = "auto") -> dict[str, Any]:
-    """Evaluate a saved model; writes ``output`` (default: ``evaluation.json`` beside the model)."""
+    """Evaluate a saved model; writes ``output`` (default: ``evaluation.json`` beside the model).
+
+    :param scenario: the env's scenario (default: the model's). A scene file plays ``episodes``
+        times, jittered after the first; ``"challenging"`` plays every file of the shipped suite
+        ``episodes`` times and adds ``per_file`` summaries.
+    """
     from sb3_pushgrasp.experiments.train import make_env
+    from sb3_pushgrasp.sim.scenes import CHALLENGING, read_scene_file
 
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    env_id, kwargs = env_settings(model_path, env_id, scenario, env_overrides)
+    files = _scene_files(scenario)
+    env_id, kwargs = env_settings(model_path, env_id, files[0] if files else scenario, env_overrides)
     env = make_env(env_id, kwargs)
+    per_file: dict[str, dict[str, float]] = {}
     try:
         model = load_model(model_path, env, device)
-        stats = run_episodes(model, env, episodes, seed)
+        if files:
+            stats = []
+            for path in files:
+                file_stats = run_episodes(model, env, episodes, seed, scene=read_scene_file(path))
+                per_file[os.path.splitext(os.path.basename(path))[0]] = summarize(file_stats)
+                stats += file_stats
+        else:
+            stats = run_episodes(model, env, episodes, seed)
     finally:
         env.close()
     result = {"model": os.path.abspath(model_path), "env_id": env_id, "env_kwargs": kwargs, "seed": seed,
-              **summarize(stats), "per_episode": [asdict(s) for s in stats]}
+              "scenario": scenario, **summarize(stats), "per_episode": [asdict(s) for s in stats]}
+    if scenario == CHALLENGING:
+        result["per_file"] = per_file
     output = output or os.path.join(os.path.dirname(os.path.abspath(model_path)), "evaluation.json")
     with open(output, "w", encoding="utf-8") as handle:
         json.dump(result, handle, indent=2, default=str)

@@ -4,9 +4,11 @@ Free-space travel (home to above the target and back) is a teleport of the arm, 
 is there to hit; every motion near the objects runs under physics with a step budget. Motions
 near objects are guarded (DESIGN §4a): a descent stops where the contact force on the arm and
 hand passes :attr:`ContactModel.descent_force_limit`, a push stroke where it passes
-:attr:`ContactModel.push_force_limit`. The last :data:`GUARDED_ZONE` of a descent runs at the
-contact speed (0.1 m/s), slow enough that the force when the hand meets something stays near the
-limit instead of spiking far past it within one physics step.
+:attr:`ContactModel.push_force_limit`. A descent runs at full speed down to :data:`GUARD_MARGIN`
+above the highest surface under the hand (``clear_height``, which the env reads off its height
+map; without it, :data:`GUARDED_ZONE` above the target), then at the contact speed (0.1 m/s), slow
+enough that the force when the hand meets something stays near the limit instead of spiking far
+past it within one physics step.
 """
 
 from __future__ import annotations
@@ -25,16 +27,17 @@ __all__ = ["GraspResult", "PushResult", "grasp", "push"]
 APPROACH_CLEARANCE = 0.12  # metres above the target where the hand appears before descending
 MIN_APPROACH_HEIGHT = 0.22  # metres above the table: higher than any stack in a scene
 LIFT_HEIGHT = 0.25  # metres above the table after a grasp
-LIFT_SLOW = 0.05  # metres of the lift at 0.2 m/s before full speed
+LIFT_SLOW = 0.03  # metres of the lift at 0.2 m/s before full speed
 HELD_CLEARANCE = 0.05  # a held object's lowest point must be this far above the table, metres
 CLOSED_OPENING = 0.002  # fingers closer than this (metres) hold nothing
-GUARDED_ZONE = 0.06  # metres above a descent's target: from here on the hand moves at 0.1 m/s
+GUARDED_ZONE = 0.06  # metres above a descent's target where the contact speed starts, if no clear_height is known
+GUARD_MARGIN = 0.02  # metres between the highest surface under the hand and where the contact speed starts
 # Contact speed: 2.5 mm per 6 physics steps at 240 Hz = 0.1 m/s. At 0.1 m/s the contact force when a
 # fingertip lands on a block peaks at about 25 N against a 20 N limit; at 0.2 m/s, about 100 N.
 CONTACT_SPACING, CONTACT_STEPS = 0.0025, 6
 # After a guard stops a grasp's descent, the hand backs off this far (metres) and until the contact
 # force is below RELEASE_FORCE (newtons), then closes there.
-BACK_OFF, RELEASE_FORCE = 0.004, 2.0
+BACK_OFF, RELEASE_FORCE = 0.01, 2.0
 
 
 @dataclass(frozen=True)
@@ -99,10 +102,14 @@ def _teleport_above(robot: Panda, x: float, y: float, z: float, orientation: tup
 
 
 def _guarded_descent(robot: Panda, target: np.ndarray, orientation: tuple[float, ...], force_limit: float,
-                     max_steps: int, tolerance: float = 0.004) -> MoveResult:
-    """Descend straight down to ``target``: quickly to :data:`GUARDED_ZONE` above it, then at
-    0.1 m/s; both parts stop where the contact force passes ``force_limit``."""
-    above = target + np.array([0.0, 0.0, GUARDED_ZONE])
+                     max_steps: int, tolerance: float = 0.004, clear_height: float | None = None) -> MoveResult:
+    """Descend straight down to ``target``: quickly to where the contact speed starts, then at
+    0.1 m/s; both parts stop where the contact force passes ``force_limit``.
+
+    :param clear_height: world z of the highest surface under the hand (metres), or None.
+    """
+    zone = GUARDED_ZONE if clear_height is None else float(np.clip(clear_height + GUARD_MARGIN - target[2], 0.01, GUARDED_ZONE))
+    above = target + np.array([0.0, 0.0, zone])
     fast = MoveResult(True, 0, 0.0)
     if robot.tool_pose()[0][2] > above[2]:
         fast = robot.move_tool(above, orientation, max_steps=max_steps, tolerance=0.002, force_limit=force_limit)
@@ -115,7 +122,7 @@ def _guarded_descent(robot: Panda, target: np.ndarray, orientation: tuple[float,
 
 
 def _back_off(robot: Panda, orientation: tuple[float, ...], release_force: float = RELEASE_FORCE,
-              clearance: float = BACK_OFF, max_distance: float = 0.01, increment: float = 0.001) -> int:
+              clearance: float = BACK_OFF, max_distance: float = 0.02, increment: float = 0.002) -> int:
     """After a guard tripped, raise the hand ``clearance`` metres, and on in ``increment`` steps until
     the contact force is below ``release_force`` (newtons) or it rose ``max_distance``; physics steps used.
 
@@ -145,7 +152,7 @@ def _held_object(robot: Panda, table_z: float) -> str | None:
 
 def grasp(robot: Panda, x: float, y: float, z: float, angle: float,
           bounds: WorkspaceBounds = DEFAULT_BOUNDS, max_steps: int = 1200,
-          contact: ContactModel = DEFAULT_CONTACT) -> GraspResult:
+          contact: ContactModel = DEFAULT_CONTACT, clear_height: float | None = None) -> GraspResult:
     """Top-down grasp: approach above, guarded descent to ``z``, close where the hand stopped, lift;
     the held object is removed.
 
@@ -153,6 +160,8 @@ def grasp(robot: Panda, x: float, y: float, z: float, angle: float,
     :param angle: direction along which the fingers close, radians counter-clockwise from +x.
     :param max_steps: physics step budget for the whole primitive.
     :param contact: the force limit of the descent (``descent_force_limit``).
+    :param clear_height: world z (metres) of the highest surface under the open hand, where known:
+        the descent slows down :data:`GUARD_MARGIN` above it (default: :data:`GUARDED_ZONE` above ``z``).
     """
     _check_target(x, y, z, angle, bounds, "angle")
     orientation = hand_orientation(robot.client, angle)
@@ -161,7 +170,8 @@ def grasp(robot: Panda, x: float, y: float, z: float, angle: float,
         robot.home()
         return GraspResult(False, False, None, "target out of the arm's reach", 0)
     steps = robot.open_gripper(max_steps=40)
-    descent = _guarded_descent(robot, np.array([x, y, z]), orientation, contact.descent_force_limit, max_steps // 3)
+    descent = _guarded_descent(robot, np.array([x, y, z]), orientation, contact.descent_force_limit, max_steps // 3,
+                               clear_height=clear_height)
     steps += descent.steps
     if descent.stopped_by_contact:
         steps += _back_off(robot, orientation)
@@ -185,7 +195,7 @@ def grasp(robot: Panda, x: float, y: float, z: float, angle: float,
 
 def push(robot: Panda, x: float, y: float, z: float, direction: float, distance: float = 0.05,
          bounds: WorkspaceBounds = DEFAULT_BOUNDS, max_steps: int = 1200,
-         contact: ContactModel = DEFAULT_CONTACT) -> PushResult:
+         contact: ContactModel = DEFAULT_CONTACT, clear_height: float | None = None) -> PushResult:
     """Push with closed fingers: guarded descent at ``(x, y, z)``, a guarded stroke of ``distance``
     along ``direction``, retract.
 
@@ -193,6 +203,7 @@ def push(robot: Panda, x: float, y: float, z: float, direction: float, distance:
     :param distance: push length, metres (the paper: 0.05).
     :param max_steps: physics step budget for the whole primitive.
     :param contact: force limits of the descent and of the stroke.
+    :param clear_height: as for :func:`grasp`.
     """
     _check_target(x, y, z, direction, bounds, "direction")
     if not (isinstance(distance, (int, float)) and math.isfinite(distance) and 0 < distance <= 0.3):
@@ -205,7 +216,7 @@ def push(robot: Panda, x: float, y: float, z: float, direction: float, distance:
         return PushResult(False, "start out of the arm's reach", 0)
     steps = robot.close_gripper(max_steps=40)
     descent = _guarded_descent(robot, np.array([x, y, z]), orientation, contact.descent_force_limit, max_steps // 3,
-                               tolerance=0.01)
+                               tolerance=0.01, clear_height=clear_height)
     steps += descent.steps
     if not descent.reached:
         robot.move_tool(np.array([x, y, _approach_height(z)]), orientation, max_steps=120, waypoint_spacing=0.03)

@@ -11,7 +11,7 @@ import math
 import os
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -21,11 +21,15 @@ from sb3_pushgrasp.sim.simulator import Simulator
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
 
 __all__ = [
+    "CHALLENGING",
     "SCENARIOS",
+    "SCENE_JITTER",
     "ObjectSpec",
     "SceneSpec",
     "build_scene",
+    "challenging_suite",
     "generate_scene",
+    "jitter_scene",
     "packed_scene",
     "parse_mix",
     "read_scene_file",
@@ -39,6 +43,9 @@ MIX_PATTERN = re.compile(r"^(\d+)U\+(\d+)K$")
 DROP_GAP = 0.004  # metres between a dropped object and what it lands on
 PACKED_GAP = 0.0005  # metres between neighbours in a packed scene (the issue: gaps of at most 1 mm)
 PACKED_GROUPS = ("row", "block", "enclosed", "leaning")
+CHALLENGING = "challenging"  # the name of the shipped suite of hand-designed arrangements
+CHALLENGING_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scenes", "challenging")
+SCENE_JITTER = 0.003  # metres: repeats of a scene file shift each object by up to this in x and y
 GENERIC_RADIUS = 0.035  # footprint radius assumed for objects loaded from files, metres
 
 
@@ -332,7 +339,8 @@ def generate_scene(
     """A scene spec for a scenario.
 
     :param scenario: ``"random"``, ``"gathering"``, ``"covering"``, ``"packed"``, a mix such as ``"3U+3K"``
-        (novel + known catalogue shapes; ``num_objects`` is ignored), or a scene file path.
+        (novel + known catalogue shapes; ``num_objects`` is ignored), ``"challenging"`` (a file of
+        the shipped suite drawn by ``rng``, jittered by :data:`SCENE_JITTER`) or a scene file path.
     :param rng: seeded generator; the same state gives the same spec.
     :param num_objects: objects per scene for the generated scenarios.
     :param object_set: shape names or object files to draw from (default: the known shapes).
@@ -356,14 +364,33 @@ def generate_scene(
         generator = {"random": random_scene, "gathering": gathering_scene, "covering": covering_scene,
                      "packed": packed_scene}[scenario]
         return generator(rng, shapes, bounds)
+    if scenario == CHALLENGING:
+        suite = challenging_suite()
+        return jitter_scene(read_scene_file(suite[int(rng.integers(len(suite)))]), rng)
     if isinstance(scenario, str) and os.path.isfile(scenario):
         return read_scene_file(scenario)
     raise ValueError(
-        f"unknown scenario {scenario!r}; allowed: {', '.join(SCENARIOS)}, a mix like '3U+3K', or a scene file path"
+        f"unknown scenario {scenario!r}; allowed: {', '.join(SCENARIOS)}, a mix like '3U+3K', '{CHALLENGING}', "
+        "or a scene file path"
     )
 
 
 # -- scene files --------------------------------------------------------------------------------
+def challenging_suite() -> list[str]:
+    """Paths of the shipped challenging arrangements (``scenes/challenging/*.txt``), sorted by name."""
+    names = sorted(n for n in os.listdir(CHALLENGING_DIR) if n.endswith(".txt"))
+    return [os.path.join(CHALLENGING_DIR, name) for name in names]
+
+
+def jitter_scene(spec: SceneSpec, rng: np.random.Generator, amount: float = SCENE_JITTER) -> SceneSpec:
+    """The same scene with each object shifted by a uniform offset in ``[-amount, amount]`` metres
+    in x and in y (neighbours that meet are pushed apart by the physics as the scene is built)."""
+    shifts = rng.uniform(-amount, amount, size=(len(spec.objects), 2))
+    objects = tuple(replace(o, x=o.x + float(dx), y=o.y + float(dy)) for o, (dx, dy) in zip(spec.objects, shifts, strict=True))
+    return SceneSpec(objects, spec.scenario)
+
+
+
 SCENE_FILE_HELP = "each line: SHAPE X Y Z|drop YAW_DEG [R G B] (metres, degrees, colour in [0, 1]); '#' starts a comment"
 
 
