@@ -17,7 +17,6 @@ from sb3_pushgrasp.envs.push_grasp_env import PushGraspEnv
 from sb3_pushgrasp.envs.wrappers import ChangeReward, PiecewiseReward
 from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT, ContactModel
 from sb3_pushgrasp.sim.objects import KNOWN_SHAPES, create_object
-from sb3_pushgrasp.sim.panda import hand_orientation
 from sb3_pushgrasp.sim.primitives import grasp, push
 from sb3_pushgrasp.sim.scenes import SceneSpec
 from sb3_pushgrasp.sim.simulator import Simulator

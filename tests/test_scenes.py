@@ -7,7 +7,7 @@ import pytest
 
 from sb3_pushgrasp.sim.cameras import CameraConfig, make_rig
 from sb3_pushgrasp.sim.objects import KNOWN_SHAPES, NOVEL_SHAPES, create_object
-from sb3_pushgrasp.sim.scenes import generate_scene, read_scene_file, write_scene_file
+from sb3_pushgrasp.sim.scenes import build_scene, generate_scene, read_scene_file, write_scene_file
 from sb3_pushgrasp.sim.simulator import Simulator
 
 
@@ -116,3 +116,43 @@ def test_bad_camera_configs(kwargs, message):
 def test_unknown_rig():
     with pytest.raises(ValueError, match="allowed: dual, single, top"):
         make_rig("stereo")
+
+
+def test_packed_scenes_are_seeded_and_put_neighbours_in_contact():
+    from sb3_pushgrasp.sim.scenes import PACKED_GAP
+    from sb3_pushgrasp.sim.simulator import Simulator
+
+    first = generate_scene("packed", np.random.default_rng(4), num_objects=10)
+    assert first == generate_scene("packed", np.random.default_rng(4), num_objects=10)
+    assert first.scenario == "packed" and len(first.objects) == 10
+    with Simulator() as sim:
+        names = build_scene(sim, first)
+        assert len(names) == 10
+        boxes = [sim.aabb(name) for name in names]
+    # Most objects' bounding boxes come within 1 mm of another's (they touch).
+    def gap(a, b) -> float:
+        return float(np.max(np.maximum(b[0][:2] - a[1][:2], a[0][:2] - b[1][:2])))
+
+    touching = sum(any(gap(box, other) <= max(PACKED_GAP, 0.001) for other in boxes if other is not box) for box in boxes)
+    assert touching >= 8, touching
+
+
+def test_challenging_suite_ships_commented_files_that_build_whole():
+    from sb3_pushgrasp.sim.scenes import challenging_suite, jitter_scene
+    from sb3_pushgrasp.sim.simulator import Simulator
+
+    suite = challenging_suite()
+    assert len(suite) >= 10
+    for path in suite:
+        with open(path, encoding="utf-8") as handle:
+            assert handle.readline().startswith("# "), path  # what makes it hard
+        spec = read_scene_file(path)
+        with Simulator() as sim:
+            assert len(build_scene(sim, spec)) == len(spec.objects), path
+    spec = read_scene_file(suite[0])
+    shifted = jitter_scene(spec, np.random.default_rng(1))
+    assert shifted == jitter_scene(spec, np.random.default_rng(1)) and shifted != spec
+    offsets = np.array([(a.x - b.x, a.y - b.y) for a, b in zip(shifted.objects, spec.objects, strict=True)])
+    assert np.abs(offsets).max() <= 0.003 and np.abs(offsets).max() > 0
+    drawn = generate_scene("challenging", np.random.default_rng(2))
+    assert len(drawn.objects) >= 4

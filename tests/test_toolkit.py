@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import subprocess
 import sys
 
@@ -279,3 +280,19 @@ def test_prune_replay_buffers_keeps_the_newest(tmp_path, capsys):
         "model_5_steps.zip", "model_replay_buffer_100_steps.pkl", "model_replay_buffer_50_steps.pkl"]
     assert main(["train", "--keep-buffers", "-1", "--log-dir", str(tmp_path / "run")]) == 2
     assert "keep_buffers must be >= 0" in capsys.readouterr().err
+
+
+def test_evaluate_challenging_plays_every_file_and_tables_them(tmp_path, capsys):
+    from sb3_pushgrasp.sim.scenes import challenging_suite
+
+    config = tiny_config(tmp_path)
+    assert main(["train", "--config", config, "--timesteps", "2", "--log-dir", str(tmp_path / "run"), "--seed", "0"]) == 0
+    capsys.readouterr()
+    output = tmp_path / "challenging.json"
+    assert main(["evaluate", "--model", str(tmp_path / "run" / "model.zip"), "--scenario", "challenging",
+                 "--episodes", "1", "--output", str(output)]) == 0
+    printed = capsys.readouterr().out
+    result = json.loads(output.read_text())
+    names = [os.path.splitext(os.path.basename(p))[0] for p in challenging_suite()]
+    assert list(result["per_file"]) == names and result["episodes"] == len(names)
+    assert all(name in printed for name in names) and "| total |" in printed
