@@ -33,7 +33,7 @@ CLOSED_OPENING = 0.002  # fingers closer than this (metres) hold nothing
 GUARDED_ZONE = 0.06  # metres above a descent's target where the contact speed starts, if no clear_height is known
 GUARD_MARGIN = 0.02  # metres between the highest surface under the hand and where the contact speed starts
 # Contact speed: 2.5 mm per 6 physics steps at 240 Hz = 0.1 m/s. At 0.1 m/s the contact force when a
-# fingertip lands on a block peaks at about 25 N against a 20 N limit; at 0.2 m/s, about 100 N.
+# fingertip lands on a block peaks at 20-37 N against a 20 N limit; at 0.2 m/s, about 100 N.
 CONTACT_SPACING, CONTACT_STEPS = 0.0025, 6
 # After a guard stops a grasp's descent, the hand backs off this far (metres) and until the contact
 # force is below RELEASE_FORCE (newtons), then closes there.
