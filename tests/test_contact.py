@@ -155,8 +155,9 @@ def test_grip_force_and_masses_follow_the_contact_model(tmp_path):
         cube = create_object(sim.client, "cube", np.zeros(3), np.array([0, 0, 0, 1.0]))
         arch = create_object(sim.client, "arch", np.array([0.3, 0, 0]), np.array([0, 0, 0, 1.0]),
                              contact=ContactModel(density=700.0))
-        mass = lambda body: sum(sim.client.getDynamicsInfo(body, link)[0]  # noqa: E731
-                                for link in range(-1, sim.client.getNumJoints(body)))
+        def mass(body: int) -> float:
+            return sum(sim.client.getDynamicsInfo(body, link)[0] for link in range(-1, sim.client.getNumJoints(body)))
+
         assert mass(cube) == pytest.approx(0.04 ** 3 * 600.0)
         assert mass(arch) == pytest.approx(KNOWN_SHAPES["arch"].volume * 700.0)
         mesh = tmp_path / "box.obj"

@@ -1,7 +1,7 @@
 """The one set of contact constants (DESIGN §4a): how the hand stops, grips, and what objects weigh.
 
 Each value is a field of :class:`ContactModel` with its source; a :class:`~sb3_pushgrasp.sim.tabletop.Tabletop`
-and the env take a ``ContactModel`` (or its fields as keywords) so every one of them is settable.
+and the env take a ``ContactModel`` (or a dict of its fields) so every one of them is settable.
 """
 
 from __future__ import annotations

@@ -390,7 +390,6 @@ def jitter_scene(spec: SceneSpec, rng: np.random.Generator, amount: float = SCEN
     return SceneSpec(objects, spec.scenario)
 
 
-
 SCENE_FILE_HELP = "each line: SHAPE X Y Z|drop YAW_DEG [R G B] (metres, degrees, colour in [0, 1]); '#' starts a comment"
 
 
