@@ -2,28 +2,35 @@
 
 Importing the package registers the env ids ``PushGrasp-v0``, ``PushGraspSingleView-v0``,
 ``GraspOnly-v0`` and ``PushGraspSingleReward-v0`` with Gymnasium, and the policy alias
-``"PushGraspPolicy"`` with SB3's ``DQN`` and with ``PushGraspDQN``.
+``"PushGraspPolicy"`` with SB3's ``DQN`` and with ``PushGraspDQN``. It imports neither torch nor
+PyBullet: the public names below load on first use.
 """
 
-from stable_baselines3 import DQN
+from typing import Any
 
-from sb3_pushgrasp.actions import ActionCodec
-from sb3_pushgrasp.dqn import PushGraspDQN
-from sb3_pushgrasp.envs import ChangeReward, PiecewiseReward, PushGraspEnv, register_envs
-from sb3_pushgrasp.policies.policy import PushGraspPolicy
-from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
+from sb3_pushgrasp._lazy import lazy_attribute, register_policy_alias
+from sb3_pushgrasp.envs.registration import register_envs
 
 __version__ = "0.1.0"
-__all__ = [
-    "ActionCodec",
-    "ChangeReward",
-    "PiecewiseReward",
-    "PushGraspDQN",
-    "PushGraspEnv",
-    "PushGraspPolicy",
-    "PushGraspQNetwork",
-    "__version__",
-]
+_PUBLIC = {
+    "ActionCodec": "sb3_pushgrasp.actions",
+    "ChangeReward": "sb3_pushgrasp.envs.wrappers",
+    "PiecewiseReward": "sb3_pushgrasp.envs.wrappers",
+    "PushGraspDQN": "sb3_pushgrasp.dqn",
+    "PushGraspEnv": "sb3_pushgrasp.envs.push_grasp_env",
+    "PushGraspPolicy": "sb3_pushgrasp.policies.policy",
+    "PushGraspQNetwork": "sb3_pushgrasp.policies.q_network",
+}
+__all__ = [*_PUBLIC, "__version__"]
+
+
+def __getattr__(name: str) -> Any:
+    return lazy_attribute(__name__, _PUBLIC, name)
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_PUBLIC])
+
 
 register_envs()
-DQN.policy_aliases["PushGraspPolicy"] = PushGraspPolicy  # DQN("PushGraspPolicy", env) works too
+register_policy_alias()  # DQN("PushGraspPolicy", env) works too

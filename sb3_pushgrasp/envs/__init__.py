@@ -1,7 +1,23 @@
-"""Gymnasium side: the env, reward-shaping wrappers and the registered ids."""
+"""Gymnasium side: the env, reward-shaping wrappers and the registered ids (loaded on first use)."""
 
-from sb3_pushgrasp.envs.push_grasp_env import PushGraspEnv
-from sb3_pushgrasp.envs.registration import ENV_IDS, make_push_grasp_env, register_envs
-from sb3_pushgrasp.envs.wrappers import ChangeReward, PiecewiseReward
+from typing import Any
 
-__all__ = ["ENV_IDS", "ChangeReward", "PiecewiseReward", "PushGraspEnv", "make_push_grasp_env", "register_envs"]
+from sb3_pushgrasp._lazy import lazy_attribute
+
+_PUBLIC = {
+    "ENV_IDS": "sb3_pushgrasp.envs.registration",
+    "make_push_grasp_env": "sb3_pushgrasp.envs.registration",
+    "register_envs": "sb3_pushgrasp.envs.registration",
+    "ChangeReward": "sb3_pushgrasp.envs.wrappers",
+    "PiecewiseReward": "sb3_pushgrasp.envs.wrappers",
+    "PushGraspEnv": "sb3_pushgrasp.envs.push_grasp_env",
+}
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str) -> Any:
+    return lazy_attribute(__name__, _PUBLIC, name)
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_PUBLIC])

@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -15,8 +16,10 @@ from gymnasium import spaces
 from sb3_pushgrasp.actions import ActionCodec, DecodedAction
 from sb3_pushgrasp.sim.cameras import CameraConfig, capture
 from sb3_pushgrasp.sim.contact import ContactModel
+from sb3_pushgrasp.sim.objects import resolve_object_set
 from sb3_pushgrasp.sim.primitives import grasp, push
 from sb3_pushgrasp.sim.scenes import SceneSpec, generate_scene, remove_objects_outside
+from sb3_pushgrasp.sim.simulator import display_problem
 from sb3_pushgrasp.sim.tabletop import Tabletop
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, Heightmap, WorkspaceBounds
 
@@ -54,11 +57,13 @@ class PushGraspEnv(gym.Env):
     :param camera_image_size: ``(width, height)`` of each camera of a named rig.
     :param scenario: ``"random"``, ``"gathering"``, ``"covering"``, a mix like ``"3U+3K"`` or a scene file.
     :param num_objects: objects placed per episode for the generated scenarios.
-    :param object_set: shape names or object files to draw from (default: the known shapes).
+    :param object_set: shape names or object files to draw from, or one string: a shape, a file or a
+        named set (``"known"``, ``"novel"``, ``"all"``); default: the known shapes.
     :param push_distance: push length, metres.
     :param max_steps: actions per episode before truncation (default: 5 per placed object).
     :param max_no_change: truncate after this many consecutive actions that changed nothing.
-    :param render_mode: ``None``, ``"rgb_array"`` (an oblique view for videos) or ``"human"`` (PyBullet GUI).
+    :param render_mode: ``None``, ``"rgb_array"`` (an oblique view for videos) or ``"human"`` (PyBullet's
+        GUI; where no display can be had, headless with a warning, never a hang).
     :param height_dtype: ``"float32"`` or ``"float16"`` for the height observation.
     :param contact: contact constants (DESIGN §4a): a :class:`~sb3_pushgrasp.sim.contact.ContactModel`,
         a dict of its fields (``descent_force_limit``, ``push_force_limit``, ``grip_force``,
@@ -76,7 +81,7 @@ class PushGraspEnv(gym.Env):
         camera_image_size: tuple[int, int] = (640, 480),
         scenario: str = "random",
         num_objects: int = 10,
-        object_set: Sequence[str] | None = None,
+        object_set: str | Sequence[str] | None = None,
         push_distance: float = 0.05,
         max_steps: int | None = None,
         max_no_change: int = 10,
@@ -102,14 +107,14 @@ class PushGraspEnv(gym.Env):
         generate_scene(scenario, np.random.default_rng(0), num_objects, object_set, bounds)
         self.scenario = scenario
         self.num_objects = num_objects
-        self.object_set = list(object_set) if object_set is not None else None
+        self.object_set = resolve_object_set(object_set)
         self.push_distance = float(push_distance)
         self.max_steps = max_steps
         self.max_no_change = max_no_change
         self.render_mode = render_mode
         self.change_threshold = change_threshold_pixels(heightmap_size)
-        self.world = Tabletop(cameras, heightmap_size, camera_image_size, bounds,
-                              mode="gui" if render_mode == "human" else "direct", contact=contact)
+        self.world = Tabletop(cameras, heightmap_size, camera_image_size, bounds, mode=self._sim_mode(render_mode),
+                              contact=contact)
         size, z_range = heightmap_size, bounds.z[1] - bounds.z[0]
         self.observation_space = spaces.Dict({
             "color": spaces.Box(0, 255, (3, size, size), np.uint8),
@@ -120,17 +125,19 @@ class PushGraspEnv(gym.Env):
         self._heightmap: Heightmap | None = None
         self._episode_limit = 0
         self._placed = self._grasped = self._out = self._steps = self._no_change = 0
+        self._closed = False
 
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
         super().reset(seed=seed)
+        self._require_open()
         spec = (options or {}).get("scene")
+        given = spec is not None
         if spec is None:
             spec = generate_scene(self.scenario, self.np_random, self.num_objects, self.object_set, self.world.bounds)
         elif not isinstance(spec, SceneSpec):
             raise ValueError(f"options['scene'] must be a SceneSpec, got {type(spec).__name__}")
-        placed = self.world.load_scene(spec)
-        self._placed = len(placed)
+        self._placed = len(self._place(spec, given))
         self._grasped = 0
         self._out = 0
         self._steps = 0
@@ -140,6 +147,7 @@ class PushGraspEnv(gym.Env):
         return self._observation(), self._counts()
 
     def step(self, action: object) -> tuple[dict, float, bool, bool, dict]:
+        self._require_open()
         if self._heightmap is None:
             raise RuntimeError("call reset() before step()")
         decoded = self.codec.decode(action)  # ValueError before anything changes
@@ -176,6 +184,7 @@ class PushGraspEnv(gym.Env):
 
     def render(self) -> np.ndarray | None:
         """``"rgb_array"``: an oblique RGB view ``(360, 480, 3)`` uint8 of the table and the arm."""
+        self._require_open()
         if self.render_mode != "rgb_array":
             return None
         cx, cy, _ = self.world.bounds.center
@@ -184,9 +193,40 @@ class PushGraspEnv(gym.Env):
         return capture(self.world.sim, view).rgb
 
     def close(self) -> None:
+        """Disconnect the simulator; safe to call twice. ``reset``, ``step`` and ``render`` then raise."""
         self.world.close()
+        self._closed = True
 
-    # -- parts of a step ------------------------------------------------------------------------
+    def _require_open(self) -> None:
+        if self._closed:
+            raise RuntimeError("this PushGraspEnv is closed: make a new one (close() disconnected its simulator)")
+
+    @staticmethod
+    def _sim_mode(render_mode: str | None) -> str:
+        """PyBullet's GUI for ``"human"`` where a display can be had; else headless, with a warning."""
+        if render_mode != "human":
+            return "direct"
+        problem = display_problem()
+        if problem is None:
+            return "gui"
+        warnings.warn(f"render_mode='human' needs a display ({problem}): the env runs headless and shows nothing; "
+                      "use render_mode='rgb_array' for frames", UserWarning, stacklevel=3)
+        return "direct"
+
+    # -- parts of a reset and a step -----------------------------------------------------------
+    def _place(self, spec: SceneSpec, given: bool) -> list[str]:
+        """Build ``spec``; names of the objects placed. A scene file or a given spec that loses
+        objects warns, naming each and why; one that places none is a ``ValueError``."""
+        build = self.world.place_scene(spec)
+        from_file = any(o.line is not None for o in spec.objects)
+        source = f"scene file {spec.scenario!r}" if from_file else f"scene {spec.scenario!r}"
+        if spec.objects and not build.kept:
+            raise ValueError(f"{build.summary(source)}; none could be placed")
+        if build.dropped and (from_file or given):
+            warnings.warn(build.summary(source), UserWarning, stacklevel=3)
+        return build.kept
+
+
     def target_position(self, action: DecodedAction) -> tuple[float, float, float]:
         """World target (metres) of a decoded action: pixel centre, z from the height map (DESIGN §3)."""
         assert self._heightmap is not None

@@ -6,9 +6,6 @@ from typing import Any
 
 import gymnasium as gym
 
-from sb3_pushgrasp.envs.push_grasp_env import PushGraspEnv
-from sb3_pushgrasp.envs.wrappers import ChangeReward, PiecewiseReward
-
 __all__ = ["ENV_IDS", "make_push_grasp_env", "register_envs"]
 
 REWARDS = ("piecewise", "change", "task")
@@ -28,6 +25,9 @@ def make_push_grasp_env(reward: str = "piecewise", **kwargs: Any) -> gym.Env:
         ``"task"`` (the env's own: 1 per successful grasp).
     :param kwargs: :class:`PushGraspEnv` keyword arguments.
     """
+    from sb3_pushgrasp.envs.push_grasp_env import PushGraspEnv  # PyBullet loads with the first env
+    from sb3_pushgrasp.envs.wrappers import ChangeReward, PiecewiseReward
+
     if reward not in REWARDS:
         raise ValueError(f"unknown reward {reward!r}; allowed: {', '.join(REWARDS)}")
     env: gym.Env = PushGraspEnv(**kwargs)

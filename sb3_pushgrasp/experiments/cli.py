@@ -202,17 +202,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command; bad input prints one line and returns 2."""
-    from sb3_pushgrasp.policies.backbones import WeightsUnavailableError
+def _is_usage_error(error: Exception) -> bool:
+    """Bad input the user can fix: a bad argument, a bad value, weights that cannot be had."""
+    if isinstance(error, (UsageError, ValueError)):
+        return True
+    backbones = sys.modules.get("sb3_pushgrasp.policies.backbones")  # not loaded: the error is not one of its
+    return backbones is not None and isinstance(error, backbones.WeightsUnavailableError)
 
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command; bad input prints one line and returns 2. Torch and PyBullet load inside
+    the commands, so ``--help`` and usage errors answer at once."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["zoo"] and argv[1:2] not in (["-h"], ["--help"]):
         argv = ["zoo", "--", *argv[1:]]  # every later argument belongs to RL-Zoo
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args))
-    except (UsageError, ValueError, WeightsUnavailableError) as error:
+    except Exception as error:
+        if not _is_usage_error(error):
+            raise
         print(f"sb3-pushgrasp {args.command}: error: {error}", file=sys.stderr)
         return 2
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -18,13 +19,16 @@ from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT, ContactModel
 __all__ = [
     "KNOWN_SHAPES",
     "NOVEL_SHAPES",
+    "OBJECT_SETS",
     "PALETTE",
     "Part",
     "ShapeSpec",
     "body_volume",
+    "check_object_name",
     "create_object",
     "is_object_file",
     "polygon_area",
+    "resolve_object_set",
     "shape_names",
 ]
 
@@ -184,6 +188,35 @@ def shape_names(novel: bool | None = None) -> list[str]:
     if novel is None:
         return list(ALL_SHAPES)
     return list(NOVEL_SHAPES if novel else KNOWN_SHAPES)
+
+
+OBJECT_SETS = ("known", "novel", "all")  # named sets an ``object_set`` string may give
+
+
+def resolve_object_set(value: str | Sequence[str] | None) -> list[str] | None:
+    """An ``object_set`` as a list of names: None stays None (the known shapes); a string is one
+    name: a named set (``"known"``, ``"novel"``, ``"all"``), a shape or an object file; a sequence
+    is a list of shapes and files. Every name is validated (``ValueError`` naming the bad one)."""
+    if value is None:
+        return None
+    if isinstance(value, str):
+        if value in OBJECT_SETS:
+            return shape_names(novel={"known": False, "novel": True, "all": None}[value])
+        try:
+            return [check_object_name(value)]
+        except ValueError as error:
+            raise ValueError(f"object_set {value!r}: {error}; or a set name: {', '.join(OBJECT_SETS)}") from None
+    else:
+        try:
+            names = list(value)
+        except TypeError:
+            raise ValueError(f"object_set must be a set name ({', '.join(OBJECT_SETS)}), a shape or file name, "
+                             f"or a list of them; got {value!r}") from None
+    if not names:
+        raise ValueError("object_set must name at least one shape or object file")
+    for name in names:
+        check_object_name(name)
+    return names
 
 
 def is_object_file(name: str) -> bool:

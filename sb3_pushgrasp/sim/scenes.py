@@ -16,7 +16,15 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT, ContactModel
-from sb3_pushgrasp.sim.objects import ALL_SHAPES, PALETTE, check_object_name, create_object, is_object_file, shape_names
+from sb3_pushgrasp.sim.objects import (
+    ALL_SHAPES,
+    PALETTE,
+    check_object_name,
+    create_object,
+    is_object_file,
+    resolve_object_set,
+    shape_names,
+)
 from sb3_pushgrasp.sim.simulator import Simulator
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
 
@@ -24,7 +32,9 @@ __all__ = [
     "CHALLENGING",
     "SCENARIOS",
     "SCENE_JITTER",
+    "DroppedObject",
     "ObjectSpec",
+    "SceneBuild",
     "SceneSpec",
     "build_scene",
     "challenging_suite",
@@ -32,6 +42,8 @@ __all__ = [
     "jitter_scene",
     "packed_scene",
     "parse_mix",
+    "place_scene",
+    "placement_problem",
     "read_scene_file",
     "remove_objects_outside",
     "scattered_scene",
@@ -59,6 +71,7 @@ class ObjectSpec:
         onto whatever lies below.
     :param yaw: rotation about world z, radians.
     :param color: RGBA in [0, 1].
+    :param line: the scene-file line it came from, or None.
     """
 
     shape: str
@@ -67,6 +80,35 @@ class ObjectSpec:
     z: float | None
     yaw: float
     color: tuple[float, float, float, float]
+    line: int | None = None
+
+    def describe(self, index: int) -> str:
+        """``"line 12 (cube)"`` for an object from a file, else ``"object 3 (cube)"``."""
+        where = f"line {self.line}" if self.line is not None else f"object {index}"
+        return f"{where} ({os.path.basename(self.shape)})"
+
+
+@dataclass(frozen=True)
+class DroppedObject:
+    """An object of a spec that is not in the built scene, and why."""
+
+    index: int
+    spec: ObjectSpec
+    reason: str
+
+
+@dataclass(frozen=True)
+class SceneBuild:
+    """What :func:`place_scene` built: the names kept, and the objects dropped with the reason."""
+
+    kept: list[str]
+    dropped: list[DroppedObject]
+
+    def summary(self, source: str) -> str:
+        """One line naming every dropped object and why, e.g. for a warning."""
+        parts = [f"{d.spec.describe(d.index)}: {d.reason}" for d in self.dropped]
+        total = len(self.kept) + len(self.dropped)
+        return f"{source}: {len(self.dropped)} of {total} objects dropped: " + "; ".join(parts)
 
 
 @dataclass(frozen=True)
@@ -333,7 +375,7 @@ def generate_scene(
     scenario: str,
     rng: np.random.Generator,
     num_objects: int = 10,
-    object_set: Sequence[str] | None = None,
+    object_set: str | Sequence[str] | None = None,
     bounds: WorkspaceBounds = DEFAULT_BOUNDS,
 ) -> SceneSpec:
     """A scene spec for a scenario.
@@ -343,13 +385,11 @@ def generate_scene(
         the shipped suite drawn by ``rng``, jittered by :data:`SCENE_JITTER`) or a scene file path.
     :param rng: seeded generator; the same state gives the same spec.
     :param num_objects: objects per scene for the generated scenarios.
-    :param object_set: shape names or object files to draw from (default: the known shapes).
+    :param object_set: shape names or object files to draw from, or one name as a string: a shape,
+        a file, or a named set (``"known"``, ``"novel"``, ``"all"``); default: the known shapes.
     """
-    pool = list(object_set) if object_set is not None else shape_names(novel=False)
-    if not pool:
-        raise ValueError("object_set must name at least one shape or object file")
-    for name in pool:
-        check_object_name(name)
+    object_set = resolve_object_set(object_set)
+    pool = object_set if object_set is not None else shape_names(novel=False)
     mix = parse_mix(scenario) if isinstance(scenario, str) else None
     if mix is not None:
         if object_set is None:
@@ -412,7 +452,7 @@ def _parse_scene_line(line: str, number: int, path: str, folder: str) -> ObjectS
     values = [x, y, yaw, *rgb] + ([] if z is None else [z])
     if not all(math.isfinite(v) for v in values) or not all(0.0 <= c <= 1.0 for c in rgb):
         raise ValueError(f"{where}: numbers must be finite and colours in [0, 1], got {line!r}")
-    return ObjectSpec(shape, x, y, z, yaw, (*rgb, 1.0))  # type: ignore[arg-type]
+    return ObjectSpec(shape, x, y, z, yaw, (*rgb, 1.0), line=number)  # type: ignore[arg-type]
 
 
 def read_scene_file(path: str) -> SceneSpec:
@@ -483,19 +523,51 @@ def remove_objects_outside(sim: Simulator, bounds: WorkspaceBounds) -> list[str]
     return gone
 
 
-def build_scene(sim: Simulator, spec: SceneSpec, bounds: WorkspaceBounds = DEFAULT_BOUNDS,
+def placement_problem(spec: ObjectSpec, bounds: WorkspaceBounds) -> str | None:
+    """Why an object cannot be placed where its spec says (outside the workspace in xy, below the
+    table, above the workspace's top), or None where it can."""
+    if not bounds.contains(spec.x, spec.y):
+        return (f"({spec.x:.3f}, {spec.y:.3f}) is outside the workspace x in [{bounds.x[0]:.3f}, {bounds.x[1]:.3f}], "
+                f"y in [{bounds.y[0]:.3f}, {bounds.y[1]:.3f}] m")
+    if spec.z is not None and spec.z < bounds.z[0]:
+        return f"z {spec.z:.3f} m is below the table top ({bounds.z[0]:.3f} m)"
+    if spec.z is not None and spec.z > bounds.z[1]:
+        return f"z {spec.z:.3f} m is above the workspace's top ({bounds.z[1]:.3f} m)"
+    return None
+
+
+def place_scene(sim: Simulator, spec: SceneSpec, bounds: WorkspaceBounds = DEFAULT_BOUNDS,
                 steps_per_object: int = 120, settle_steps: int = 600,
-                contact: ContactModel = DEFAULT_CONTACT) -> list[str]:
+                contact: ContactModel = DEFAULT_CONTACT) -> SceneBuild:
     """Add a scene's objects one by one, settle, and discard what left the workspace.
+
+    Objects that cannot be placed (:func:`placement_problem`) are skipped; objects that fell out
+    of the workspace while the scene settled are removed. Both are reported with the reason.
 
     :param steps_per_object: physics budget for each object to land before the next comes.
     :param settle_steps: physics budget for the final settling.
     :param contact: density and friction of the objects.
-    :return: names of the objects left in the workspace.
     """
+    dropped, placed = [], {}
     for index, obj in enumerate(spec.objects):
-        _place(sim, obj, _object_name(index, obj.shape), contact)
+        problem = placement_problem(obj, bounds)
+        if problem is not None:
+            dropped.append(DroppedObject(index, obj, problem))
+            continue
+        name = _object_name(index, obj.shape)
+        _place(sim, obj, name, contact)
+        placed[name] = index
         sim.settle(max_steps=steps_per_object)
     sim.settle(max_steps=settle_steps)
-    remove_objects_outside(sim, bounds)
-    return sim.object_names
+    for name in remove_objects_outside(sim, bounds):
+        index = placed[name]
+        dropped.append(DroppedObject(index, spec.objects[index], "left the workspace while the scene settled"))
+    dropped.sort(key=lambda d: d.index)
+    return SceneBuild(sim.object_names, dropped)
+
+
+def build_scene(sim: Simulator, spec: SceneSpec, bounds: WorkspaceBounds = DEFAULT_BOUNDS,
+                steps_per_object: int = 120, settle_steps: int = 600,
+                contact: ContactModel = DEFAULT_CONTACT) -> list[str]:
+    """:func:`place_scene`, returning the names of the objects left in the workspace."""
+    return place_scene(sim, spec, bounds, steps_per_object, settle_steps, contact).kept

@@ -2,16 +2,52 @@
 
 from __future__ import annotations
 
+import os
+import socket
+import sys
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet
-import pybullet_data
-from pybullet_utils import bullet_client
 
-__all__ = ["SettleResult", "Simulator"]
+from sb3_pushgrasp._lazy import quiet_output
+
+with quiet_output():  # PyBullet prints its build time on import
+    import pybullet
+    import pybullet_data
+    from pybullet_utils import bullet_client
+
+__all__ = ["SettleResult", "Simulator", "display_problem"]
 
 CONNECTION_MODES = {"direct": pybullet.DIRECT, "gui": pybullet.GUI}
+X_PROBE_TIMEOUT = 1.0  # seconds to wait for an X server to accept a connection
+
+
+def display_problem() -> str | None:
+    """Why PyBullet's GUI cannot open a window here, or None where it can.
+
+    On Linux the GUI needs an X server (``$DISPLAY``); without one PyBullet prints "cannot connect
+    to X server" and sleeps forever, so the server is probed first: its socket for a local display
+    (``:0``), TCP port 6000 + n for ``host:n``. Other systems are assumed to have a display.
+    """
+    if not sys.platform.startswith("linux"):
+        return None
+    display = os.environ.get("DISPLAY", "")
+    if not display:
+        return "no display: $DISPLAY is not set"
+    host, _, rest = display.rpartition(":")
+    number = rest.split(".", 1)[0]
+    if not number.isdigit():
+        return f"$DISPLAY {display!r} is not of the form [host]:n"
+    try:
+        if host in ("", "unix"):
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as probe:
+                probe.settimeout(X_PROBE_TIMEOUT)
+                probe.connect(f"/tmp/.X11-unix/X{number}")
+        else:
+            socket.create_connection((host, 6000 + int(number)), timeout=X_PROBE_TIMEOUT).close()
+    except OSError as error:
+        return f"no X server answers at $DISPLAY {display!r} ({error})"
+    return None
 
 
 @dataclass(frozen=True)
@@ -25,7 +61,8 @@ class SettleResult:
 class Simulator:
     """A PyBullet world with a flat table whose top is at ``z = 0``.
 
-    :param mode: ``"direct"`` (headless, default) or ``"gui"``.
+    :param mode: ``"direct"`` (headless, default) or ``"gui"`` (a window; ``RuntimeError`` at once
+        where no display can be had, see :func:`display_problem`).
     :param time_step: physics step, seconds.
     :param solver_iterations: constraint solver iterations per step.
     """
@@ -35,12 +72,15 @@ class Simulator:
     def __init__(self, mode: str = "direct", time_step: float = 1.0 / 240.0, solver_iterations: int = 20) -> None:
         if mode not in CONNECTION_MODES:
             raise ValueError(f"unknown simulator mode {mode!r}; allowed: {', '.join(CONNECTION_MODES)}")
+        if mode == "gui" and (problem := display_problem()) is not None:
+            raise RuntimeError(f"PyBullet's GUI needs a display: {problem}; use mode 'direct'")
         if not (time_step > 0):
             raise ValueError(f"time_step must be > 0 seconds, got {time_step!r}")
         self.mode = mode
         self.time_step = time_step
         self.solver_iterations = solver_iterations
-        self.client = bullet_client.BulletClient(connection_mode=CONNECTION_MODES[mode])
+        with quiet_output():  # connecting prints "argv[0]="
+            self.client = bullet_client.BulletClient(connection_mode=CONNECTION_MODES[mode])
         if mode == "gui":
             self.client.configureDebugVisualizer(self.client.COV_ENABLE_GUI, 0)
         self._bodies: dict[str, int] = {}

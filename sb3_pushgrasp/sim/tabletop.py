@@ -10,7 +10,7 @@ import numpy as np
 from sb3_pushgrasp.sim.cameras import CameraConfig, CameraImage, capture_heightmap, make_rig
 from sb3_pushgrasp.sim.contact import ContactModel
 from sb3_pushgrasp.sim.panda import Panda
-from sb3_pushgrasp.sim.scenes import SceneSpec, build_scene
+from sb3_pushgrasp.sim.scenes import SceneBuild, SceneSpec, place_scene
 from sb3_pushgrasp.sim.simulator import Simulator
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, Heightmap, HeightmapGrid, WorkspaceBounds
 
@@ -48,9 +48,14 @@ class Tabletop:
 
         The world is rebuilt from nothing, so a spec always gives the same scene.
         """
+        return self.place_scene(spec).kept
+
+    def place_scene(self, spec: SceneSpec) -> SceneBuild:
+        """:meth:`load_scene`, reporting the objects dropped (outside the workspace, below the
+        table, above its top, or fallen out while settling) and why."""
         self.sim.reset()
         self.robot = self._new_robot()
-        return build_scene(self.sim, spec, self.bounds, contact=self.contact)
+        return place_scene(self.sim, spec, self.bounds, contact=self.contact)
 
     def _new_robot(self) -> Panda:
         return Panda(self.sim, finger_force=self.contact.grip_force)

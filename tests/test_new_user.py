@@ -1,0 +1,164 @@
+"""What a new user hits (issue 13): headless 'human' rendering, object_set strings, closed envs,
+quiet scene-file drops, a light start-up."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from sb3_pushgrasp.envs import PushGraspEnv
+from sb3_pushgrasp.sim.scenes import generate_scene, read_scene_file
+from sb3_pushgrasp.sim.simulator import Simulator, display_problem
+
+TINY = dict(heightmap_size=32, num_rotations=4, camera_image_size=(64, 48), num_objects=2)
+
+
+def run_python(code: str, env_update: dict[str, str | None] | None = None, timeout: float = 240) -> subprocess.CompletedProcess:
+    """Run ``code`` in a fresh interpreter; a hang fails the test at ``timeout`` seconds."""
+    env = dict(os.environ)
+    for key, value in (env_update or {}).items():
+        if value is None:
+            env.pop(key, None)
+        else:
+            env[key] = value
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, env=env,
+                          timeout=timeout, check=False)
+
+
+# -- 1. render_mode="human" without a display -------------------------------------------------------
+@pytest.mark.parametrize("display", [None, ":97"], ids=["unset", "no-server"])
+def test_check_env_with_defaults_passes_without_display(display):
+    result = run_python(f"""
+        import warnings
+        import gymnasium as gym
+        from gymnasium.utils.env_checker import check_env
+        import sb3_pushgrasp
+        env = gym.make("PushGrasp-v0", **{TINY!r})
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_env(env.unwrapped)
+        print("PASSED")
+        print(*[str(w.message) for w in caught], sep="\\n")
+    """, {"DISPLAY": display, "WAYLAND_DISPLAY": None})
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "PASSED" in result.stdout
+    assert "render_mode='human' needs a display" in result.stdout
+
+
+def test_gui_simulator_without_display_is_a_clear_error(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    assert display_problem() == "no display: $DISPLAY is not set"
+    with pytest.raises(RuntimeError, match="needs a display"):
+        Simulator(mode="gui")
+    monkeypatch.setenv("DISPLAY", "nonsense")
+    assert "not of the form" in display_problem()
+
+
+# -- 5. object_set as a string --------------------------------------------------------------------
+def test_object_set_string_is_one_name():
+    with pytest.raises(ValueError, match="object_set 'unknown': unknown shape 'unknown'"):
+        PushGraspEnv(object_set="unknown", **TINY)
+    rng = __import__("numpy").random.default_rng(0)
+    assert {o.shape for o in generate_scene("random", rng, 5, "cube").objects} == {"cube"}
+    novel = {o.shape for o in generate_scene("random", rng, 12, "novel").objects}
+    assert novel <= {"triangle", "semicircle", "cylinder"} and novel
+
+
+# -- 6. using an env after close() --------------------------------------------------------------------
+def test_env_after_close_raises_runtime_error():
+    env = PushGraspEnv(**TINY)
+    env.reset(seed=0)
+    env.close()
+    env.close()  # twice is fine
+    for call in (lambda: env.reset(seed=1), lambda: env.step(0), env.render):
+        with pytest.raises(RuntimeError, match="closed"):
+            call()
+
+
+# -- 4. scene-file objects that cannot be placed ----------------------------------------------------------
+def write(path, lines: list[str]) -> str:
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+def test_scene_file_drops_are_named(tmp_path):
+    path = write(tmp_path / "mixed.txt", [
+        "# a comment",
+        "cube 0.50 0.00 drop 0",
+        "cube 0.90 0.00 drop 0",  # line 3: beyond x_max
+        "cube 0.45 0.05 -0.02 0",  # line 4: below the table
+        "cube 0.40 -0.05 0.50 0",  # line 5: above the workspace
+    ])
+    env = PushGraspEnv(scenario=path, **{**TINY, "num_objects": 1})
+    with pytest.warns(UserWarning) as caught:
+        _, info = env.reset(seed=0)
+    message = str(caught[0].message)
+    assert "3 of 4 objects dropped" in message
+    assert "line 3 (cube): (0.900, 0.000) is outside the workspace" in message
+    assert "line 4 (cube): z -0.020 m is below the table top" in message
+    assert "line 5 (cube): z 0.500 m is above the workspace's top" in message
+    assert info["num_objects"] == 1
+    env.close()
+
+
+def test_scene_file_stack_that_falls_reports_settling_losses(tmp_path):
+    # A leaning tower of six cubes at the workspace's +x edge, and one cube in the middle.
+    tower = [f"cube {0.700 + 0.004 * k:.3f} 0.150 {0.041 * k:.3f} {11 * k}" for k in range(6)]
+    env = PushGraspEnv(scenario=write(tmp_path / "tower.txt", ["cube 0.5 0.0 drop 0", *tower]), **TINY)
+    with pytest.warns(UserWarning, match=r"left the workspace while the scene settled") as caught:
+        _, info = env.reset(seed=0)
+    dropped = int(str(caught[0].message).split(": ", 1)[1].split(" of ")[0])
+    assert dropped >= 1 and info["num_objects"] == 7 - dropped >= 1
+    assert "line 1 " not in str(caught[0].message)
+    env.close()
+
+
+def test_scene_file_with_nothing_placeable_is_an_error(tmp_path):
+    path = write(tmp_path / "outside.txt", ["cube 0.9 0.0 drop 0", "cube 0.5 0.4 drop 0"])
+    assert [o.line for o in read_scene_file(path).objects] == [1, 2]
+    env = PushGraspEnv(scenario=path, **TINY)
+    with pytest.raises(ValueError, match=r"2 of 2 objects dropped.*line 1 \(cube\).*line 2 \(cube\).*none could be placed"):
+        env.reset(seed=0)
+    env.close()
+
+
+# -- 7. a light start-up, quiet PyBullet --------------------------------------------------------------------
+def test_help_and_usage_errors_load_neither_torch_nor_pybullet():
+    result = run_python("""
+        import sys
+        from sb3_pushgrasp.experiments.cli import main
+        for argv in (["--help"], ["train", "--bogus"], ["evaluate", "--episodes", "x"]):
+            try:
+                main(argv)
+            except SystemExit as stop:
+                assert stop.code in (0, 2), stop.code
+        heavy = sorted(m for m in ("torch", "pybullet", "stable_baselines3") if m in sys.modules)
+        print("HEAVY", heavy)
+    """)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "HEAVY []" in result.stdout
+
+
+@pytest.mark.parametrize("order", ["package first", "sb3 first"])
+def test_policy_alias_whatever_the_import_order(order):
+    imports = ["import sb3_pushgrasp", "from stable_baselines3 import DQN"]
+    if order == "sb3 first":
+        imports.reverse()
+    result = run_python("\n".join([*imports, "print(DQN.policy_aliases['PushGraspPolicy'].__name__)"]))
+    assert result.stdout.strip() == "PushGraspPolicy", result.stderr[-2000:]
+
+
+def test_pybullet_start_up_noise_is_suppressed():
+    result = run_python(f"""
+        from sb3_pushgrasp.envs import PushGraspEnv
+        env = PushGraspEnv(**{TINY!r})
+        env.reset(seed=0)
+        print("done")
+    """)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout == "done\n"
+    assert "pybullet build time" not in result.stderr and "argv[0]" not in result.stderr
