@@ -162,3 +162,45 @@ def test_pybullet_start_up_noise_is_suppressed():
     assert result.returncode == 0, result.stderr[-2000:]
     assert result.stdout == "done\n"
     assert "pybullet build time" not in result.stderr and "argv[0]" not in result.stderr
+
+
+# -- 10. a loaded model is in evaluation mode ---------------------------------------------------------------
+def test_loaded_policy_is_in_eval_mode_and_q_maps_leave_batchnorm_alone(tmp_path):
+    import numpy as np
+    import torch
+
+    from fake_env import BlockGraspEnv
+    from sb3_pushgrasp import PushGraspDQN
+
+    env = BlockGraspEnv(16, 4)
+    PushGraspDQN("PushGraspPolicy", env, policy_kwargs=dict(num_rotations=4, backbone="small")).save(tmp_path / "m.zip")
+    model = PushGraspDQN.load(tmp_path / "m.zip")
+    assert not model.policy.training and not model.q_net.training
+    norms = [m for m in model.q_net.modules() if isinstance(m, torch.nn.BatchNorm2d)]
+    before = [m.running_mean.clone() for m in norms]
+    obs, _ = env.reset(seed=0)
+    first = model.policy.q_maps(obs)
+    assert first.shape == (2, 4, 16, 16) and first.dtype == np.float32  # push, grasp x 4 rotations
+    np.testing.assert_array_equal(first, model.policy.q_maps(obs))
+    assert all(torch.equal(a, m.running_mean) for a, m in zip(before, norms, strict=True))
+    batch = {key: np.stack([value, value]) for key, value in obs.items()}
+    np.testing.assert_allclose(model.policy.q_maps(batch)[1], first, rtol=1e-5, atol=1e-6)
+
+
+# -- 3. pictures and videos: the table as seen from above --------------------------------------------------------
+def test_top_down_puts_plus_y_up_and_draws_angles_counter_clockwise():
+    import numpy as np
+
+    from sb3_pushgrasp.experiments.topdown import draw_action, top_down
+    from sb3_pushgrasp.sim.scenes import ObjectSpec, SceneSpec
+
+    env = PushGraspEnv(**TINY)
+    cube = ObjectSpec("cube", 0.62, 0.12, None, 0.0, (1.0, 0.0, 0.0, 1.0))  # +x and +y of the workspace centre
+    env.reset(seed=0, options={"scene": SceneSpec((cube,), "one cube")})
+    rows, cols = np.nonzero(top_down(env.heightmap.height) > 0.01)
+    env.close()
+    assert rows.mean() < 16 and cols.mean() > 16  # upper right, as seen from above
+    blank = np.zeros((320, 320, 3), np.uint8)
+    up = draw_action(blank, "push", 16, 16, np.pi / 2, 32, 0.014, push_distance=0.1)  # 90 deg: along +y
+    ys, xs = np.nonzero(up[..., 0])
+    assert ys.min() < 160 - 50 and ys.max() < 175 and abs(xs.mean() - 165) < 10  # the arrow points up

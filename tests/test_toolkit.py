@@ -39,6 +39,14 @@ def tiny_config(tmp_path, **extra) -> str:
     return str(path)
 
 
+def read_video(path) -> np.ndarray:
+    """Every frame of a video file, ``(N, H, W, 3)`` uint8 RGB."""
+    import imageio.v2 as imageio
+
+    with imageio.get_reader(str(path)) as reader:
+        return np.stack([frame for frame in reader])  # not list(reader): its length hint is inf
+
+
 def read_csv(path) -> list[dict[str, str]]:
     with open(path, newline="") as handle:
         return list(csv.DictReader(handle))
@@ -125,7 +133,7 @@ def test_shipped_configs_parse_and_agree(name):
 
 
 # -- the commands end to end ----------------------------------------------------------------------
-def test_train_evaluate_plot_visualize(tmp_path, capsys):
+def test_train_evaluate_plot_visualize_record(tmp_path, capsys, monkeypatch):
     run = tmp_path / "run"
     config = tiny_config(tmp_path)
     assert main(["train", "--config", config, "--log-dir", str(run), "--timesteps", "10", "--checkpoint-every", "5"]) == 0
@@ -136,8 +144,10 @@ def test_train_evaluate_plot_visualize(tmp_path, capsys):
     assert sorted(p.name for p in (run / "checkpoints").glob("*.pkl")) == ["model_replay_buffer_10_steps.pkl"]
     assert json.loads((run / "run.json").read_text())["env_kwargs"]["heightmap_size"] == 32
 
-    assert main(["evaluate", "--model", str(run / "model.zip"), "--episodes", "2", "--output", str(tmp_path / "e.json")]) == 0
-    result = json.loads((tmp_path / "e.json").read_text())
+    monkeypatch.chdir(tmp_path)  # evaluate's default output goes to the working directory, never beside the model
+    assert main(["evaluate", "--model", str(run / "model.zip"), "--episodes", "2"]) == 0
+    assert not (run / "evaluation.json").exists()
+    result = json.loads((tmp_path / "evaluation.json").read_text())
     assert {"grasp_success", "completion", "action_efficiency", "actions_per_episode", "pushes_per_episode",
             "per_episode"} <= set(result)
     assert len(result["per_episode"]) == 2 and result["per_episode"][0]["seed"] >= 1_000_000
@@ -149,6 +159,16 @@ def test_train_evaluate_plot_visualize(tmp_path, capsys):
     assert main(["visualize", "--model", str(run / "model.zip"), "--output", str(tmp_path / "q.png")]) == 0
     picture = cv2.imread(str(tmp_path / "q.png"))
     assert picture.shape == (320 + 22, 4 * 320, 3)  # colour, height, push Q, grasp Q
+
+    capsys.readouterr()
+    assert main(["record", "--model", str(run / "model.zip"), "--max-actions", "2", "--output", "ep.mp4",
+                 "--strip", "strip.png"]) == 0
+    summary = capsys.readouterr().out.strip().splitlines()[-1]
+    actions = int(summary.split(" in ")[1].split()[0])
+    assert 1 <= actions <= 2 and summary.endswith("wrote ep.mp4 and strip.png")
+    frames = read_video(tmp_path / "ep.mp4")
+    assert frames.shape[1:] == (408, 840, 3) and len(frames) > actions + 10  # views while the arm moves, then the end
+    assert cv2.imread(str(tmp_path / "strip.png")).shape == ((actions + 1) * 408, 840, 3)
 
 
 def test_resume_after_interrupt_continues_without_gap_or_duplicate(tmp_path):
@@ -162,12 +182,21 @@ def test_resume_after_interrupt_continues_without_gap_or_duplicate(tmp_path):
     assert PushGraspDQN.load(run / "model.zip").num_timesteps == 12
 
 
-def test_zoo_train_with_pushgrasp_dqn_and_plain_dqn(tmp_path):
+def test_zoo_train_enjoy_record_with_pushgrasp_dqn_and_plain_dqn(tmp_path, monkeypatch, capsys):
     config = tiny_config(tmp_path)
     args = ["--env", "PushGrasp-v0", "--gym-packages", "sb3_pushgrasp", "--conf-file", config, "-n", "6",
             "--eval-freq", "-1", "--seed", "0", "--log-interval", "-1"]
     assert main(["zoo", "--algo", "pushgrasp_dqn", "-f", str(tmp_path / "zoo"), *args]) == 0
     assert list((tmp_path / "zoo" / "pushgrasp_dqn").glob("PushGrasp-v0_*/PushGrasp-v0.zip"))
+    monkeypatch.delenv("DISPLAY", raising=False)  # enjoy renders 'human' by default: headless here, never a hang
+    with pytest.warns(UserWarning, match="needs a display"):
+        assert main(["zoo", "enjoy", "--algo", "pushgrasp_dqn", "--env", "PushGrasp-v0", "-f", str(tmp_path / "zoo"),
+                     "-n", "3"]) == 0
+    # record-video applies the config's env_kwargs (32 x 32 here): a 224 x 224 env would not fit the model.
+    assert main(["zoo", "record-video", "--algo", "pushgrasp_dqn", "--env", "PushGrasp-v0", "-f", str(tmp_path / "zoo"),
+                 "-n", "2", "-o", str(tmp_path / "videos")]) == 0
+    (video,) = (tmp_path / "videos").glob("*.mp4")
+    assert read_video(video).shape[1:] == (408, 840, 3)
     done = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "dqn", "-f", str(tmp_path / "plain"), *args],
                           capture_output=True, text=True, check=False, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]

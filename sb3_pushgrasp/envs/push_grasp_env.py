@@ -183,12 +183,14 @@ class PushGraspEnv(gym.Env):
         return self._observation(), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
-        """``"rgb_array"``: an oblique RGB view ``(360, 480, 3)`` uint8 of the table and the arm."""
+        """``"rgb_array"``: an oblique RGB view ``(360, 480, 3)`` uint8 of the table and the arm, seen
+        from the workspace's -y side (+x to the right, the robot on the left)."""
         self._require_open()
         if self.render_mode != "rgb_array":
             return None
         cx, cy, _ = self.world.bounds.center
-        view = CameraConfig(position=(cx + 0.55, cy - 0.55, 0.6), target=(cx - 0.05, cy, 0.05), fov_deg=50.0,
+        # From the -y side: +x to the right and the robot on the left, as in the top-down pictures.
+        view = CameraConfig(position=(cx - 0.12, cy - 0.62, 0.55), target=(cx - 0.12, cy + 0.02, 0.04), fov_deg=55.0,
                             image_size=RENDER_SIZE, name="render")
         return capture(self.world.sim, view).rgb
 

@@ -110,6 +110,16 @@ def _visualize(args: argparse.Namespace) -> int:
     return 0
 
 
+def _record(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.record import record_model
+
+    result = record_model(_model_path(args.model), args.output, args.env, args.scenario, args.seed, args.max_actions,
+                          args.fps, args.strip, args.device)
+    also = f" and {args.strip}" if args.strip else ""
+    print(f"{result['summary']} in {result['actions']} actions; wrote {result['output']}{also}")
+    return 0
+
+
 def _zoo(args: argparse.Namespace) -> int:
     from sb3_pushgrasp.experiments.zoo import run_zoo
 
@@ -161,7 +171,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "shipped suite; a scene file's repeats after the first shift each object by a seeded +-3 mm")
     evaluate.add_argument("--episodes", type=int, default=30, help="episodes (per file with 'challenging'; default: 30)")
     evaluate.add_argument("--seed", type=int, default=0)
-    evaluate.add_argument("--output", help="JSON file (default: evaluation.json beside the model)")
+    evaluate.add_argument("--output", help="JSON file (default: evaluation.json in the working directory)")
     evaluate.add_argument("--device", default="auto")
     evaluate.set_defaults(handler=_evaluate)
 
@@ -196,8 +206,23 @@ def build_parser() -> argparse.ArgumentParser:
     visualize.add_argument("--output", default="qmaps.png")
     visualize.set_defaults(handler=_visualize)
 
-    zoo = commands.add_parser("zoo", help="RL-Zoo's train with PushGraspDQN as algo 'pushgrasp_dqn'", add_help=False)
-    zoo.add_argument("zoo_args", nargs=argparse.REMAINDER, help="arguments for rl_zoo3.train")
+    record = commands.add_parser("record", help="MP4 of the greedy policy clearing a scene, each action drawn")
+    record.add_argument("--model", help="model .zip (default: the shipped model)")
+    record.add_argument("--env", help="env id (default: the model's run.json, else PushGrasp-v0)")
+    record.add_argument("--scenario", help="scenario (default: the model's)")
+    record.add_argument("--seed", type=int, default=0, help="scene seed (default: 0)")
+    record.add_argument("--max-actions", type=int, default=60, help="stop after this many actions (default: 60)")
+    record.add_argument("--fps", type=float, default=10.0,
+                        help="video frames per second; a frame is 0.1 s of simulated time (default: 10, real time)")
+    record.add_argument("--output", default="episode.mp4", help="MP4 to write (default: episode.mp4)")
+    record.add_argument("--strip", help="also write a PNG of four frames of the episode")
+    record.add_argument("--device", default="auto")
+    record.set_defaults(handler=_record)
+
+    zoo = commands.add_parser("zoo", add_help=False,
+                              help="RL-Zoo with PushGraspDQN as algo 'pushgrasp_dqn': zoo [train|enjoy|record-video] ARGS")
+    zoo.add_argument("zoo_args", nargs=argparse.REMAINDER,
+                     help="train (default), enjoy or record-video, then the arguments of RL-Zoo's script")
     zoo.set_defaults(handler=_zoo)
     return parser
 

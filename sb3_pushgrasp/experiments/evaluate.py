@@ -15,6 +15,7 @@ __all__ = ["EVAL_SEED_OFFSET", "EpisodeStats", "evaluate", "format_suite_table",
            "run_episodes", "summarize"]
 
 EVAL_SEED_OFFSET = 1_000_000  # evaluation seeds start here: never used by a training run's resets
+DEFAULT_OUTPUT = "evaluation.json"  # in the working directory
 
 
 @dataclass
@@ -162,7 +163,8 @@ def _scene_files(scenario: str | None) -> list[str]:
 
 def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = None, episodes: int = 30, seed: int = 0,
              output: str | None = None, env_overrides: dict[str, Any] | None = None, device: str = "auto") -> dict[str, Any]:
-    """Evaluate a saved model; writes ``output`` (default: ``evaluation.json`` beside the model).
+    """Evaluate a saved model; writes ``output`` (default: ``evaluation.json`` in the working directory,
+    never beside the model, which for the shipped one is inside the installed package).
 
     :param scenario: the env's scenario (default: the model's). A scene file plays ``episodes``
         times, jittered after the first; ``"challenging"`` plays every file of the shipped suite
@@ -193,7 +195,7 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
               "scenario": scenario, **summarize(stats), "per_episode": [asdict(s) for s in stats]}
     if scenario == CHALLENGING:
         result["per_file"] = per_file
-    output = output or os.path.join(os.path.dirname(os.path.abspath(model_path)), "evaluation.json")
+    output = output or DEFAULT_OUTPUT
     with open(output, "w", encoding="utf-8") as handle:
         json.dump(result, handle, indent=2, default=str)
     result["output"] = output

@@ -7,7 +7,6 @@ from typing import Any
 
 import cv2
 import numpy as np
-import torch
 
 from sb3_pushgrasp.experiments.pictures import colorize, panel
 
@@ -60,10 +59,7 @@ def visualize(model_path: str, output: str, scenario: str | None = None, seed: i
         model = load_model(model_path, env)
         obs, _ = env.reset(seed=seed)
         base: Any = env.unwrapped  # a PushGraspEnv
-        tensors = {key: torch.as_tensor(value)[None].to(model.device) for key, value in obs.items()}
-        model.policy.set_training_mode(False)
-        with torch.no_grad():
-            maps = model.q_net.q_maps(tensors)[0].float().cpu().numpy()
+        maps = model.policy.q_maps(obs)
         index = int(np.argmax(maps))
         p, r, row, col = (int(v) for v in np.unravel_index(index, maps.shape))
         picture = q_map_picture(base.heightmap.color, base.heightmap.height, maps, base.codec.primitives, (p, r, row, col),

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 import torch
 from gymnasium import spaces
 from stable_baselines3.dqn.policies import DQNPolicy
@@ -56,6 +57,22 @@ class PushGraspPolicy(DQNPolicy):
             optimizer_kwargs = dict(PAPER_OPTIMIZER_KWARGS)
         super().__init__(observation_space, action_space, lr_schedule, optimizer_class=optimizer_class,
                          optimizer_kwargs=optimizer_kwargs, normalize_images=False)
+        # Evaluation mode from the start, as after SB3's predict: a freshly built or loaded policy
+        # gives the same Q values however it is first called. Training switches to train mode itself.
+        self.set_training_mode(False)
+
+    def q_maps(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """Every Q value of one observation or a batch, in evaluation mode, without gradients.
+
+        :param observation: ``{"color": (3, S, S) uint8, "height": (1, S, S)}``, or with a leading batch axis.
+        :return: float32 ``(P, R, S, S)`` for one observation, ``(B, P, R, S, S)`` for a batch, in
+            :class:`~sb3_pushgrasp.actions.ActionCodec` order.
+        """
+        self.set_training_mode(False)
+        tensors, vectorized = self.obs_to_tensor(observation)
+        with torch.no_grad():
+            maps = self.q_net.q_maps(tensors).float().cpu().numpy()  # type: ignore[arg-type]
+        return maps if vectorized else maps[0]
 
     def make_q_net(self) -> PushGraspQNetwork:  # type: ignore[override]
         return PushGraspQNetwork(self.observation_space, self.action_space, **self.q_net_kwargs).to(self.device)  # type: ignore[arg-type]

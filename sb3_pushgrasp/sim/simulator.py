@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import sys
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -86,6 +88,8 @@ class Simulator:
         self._bodies: dict[str, int] = {}
         self._objects: set[str] = set()
         self._closed = False
+        self._watcher: Callable[[], None] | None = None
+        self._watch_every = self._watched_steps = 1
         self._configure()
 
     def _configure(self) -> None:
@@ -162,9 +166,24 @@ class Simulator:
 
     # -- stepping -------------------------------------------------------------------------------
     def step(self, steps: int = 1) -> None:
-        """Advance physics by ``steps`` fixed time steps."""
+        """Advance physics by ``steps`` fixed time steps (calling the watcher where one is set)."""
         for _ in range(steps):
             self.client.stepSimulation()
+            if self._watcher is not None:
+                self._watched_steps += 1
+                if self._watched_steps % self._watch_every == 0:
+                    self._watcher()
+
+    @contextlib.contextmanager
+    def watching(self, watcher: Callable[[], None], every: int) -> Iterator[None]:
+        """Call ``watcher()`` after every ``every`` physics steps inside the block (a video's frames)."""
+        if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+            raise ValueError(f"every must be a positive number of physics steps, got {every!r}")
+        self._watcher, self._watch_every, self._watched_steps = watcher, every, 0
+        try:
+            yield
+        finally:
+            self._watcher = None
 
     def is_at_rest(self, names: list[str], linear_tol: float = 0.005, angular_tol: float = 0.05) -> bool:
         """Whether every named body moves slower than the tolerances (m/s, rad/s)."""
