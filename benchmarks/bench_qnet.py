@@ -120,16 +120,37 @@ def bench_train(profile: str, repeats: int, batch_size: int) -> None:
     print(f"{profile} train step speed-up: {results['DQN'] / results['PushGraspDQN']:.2f}x")
 
 
-def bench_replay() -> None:
+def bench_replay(transitions: int = 30) -> None:
+    """Bytes per transition of SB3's DictReplayBuffer (fixed: it preallocates observation and next
+    observation) and of CompactReplayBuffer filled with real episodes of random pushes and grasps
+    in 10-object scenes of each profile (its size depends on what it holds)."""
     from stable_baselines3.common.buffers import DictReplayBuffer
 
-    for size in (224, 112):
+    from sb3_pushgrasp.buffers import CompactReplayBuffer
+    from sb3_pushgrasp.envs import PushGraspEnv
+
+    for name in ("paper", "fast"):
+        profile = PROFILE_TABLE[name]
+        size = profile.heightmap_size
         observation, action = make_spaces(size, 16)
-        buffer = DictReplayBuffer(100, observation, action, device="cpu")
-        stored = sum(a.nbytes for a in buffer.observations.values()) + sum(a.nbytes for a in buffer.next_observations.values())
-        stored += buffer.actions.nbytes + buffer.rewards.nbytes + buffer.dones.nbytes + buffer.timeouts.nbytes
-        print(f"replay buffer at {size}^2: {stored / 100:,.0f} bytes per transition (SB3 DictReplayBuffer stores "
-              "observation and next observation)")
+        plain = DictReplayBuffer(100, observation, action, device="cpu")
+        fixed = sum(a.nbytes for a in (*plain.observations.values(), *plain.next_observations.values(), plain.actions,
+                                       plain.rewards, plain.dones, plain.timeouts))
+        print(f"replay buffer at {size}^2: DictReplayBuffer {fixed / 100:,.0f} bytes per transition")
+        env = PushGraspEnv(**profile.env_kwargs)
+        compact = CompactReplayBuffer(transitions, env.observation_space, env.action_space, device="cpu")
+        rng = np.random.default_rng(0)
+        obs, _ = env.reset(seed=0)
+        for _ in range(transitions):
+            chosen = int(rng.integers(env.action_space.n))
+            following, reward, terminated, truncated, info = env.step(chosen)
+            done = terminated or truncated
+            compact.add({k: v[None] for k, v in obs.items()}, {k: v[None] for k, v in following.items()},
+                        np.array([[chosen]]), np.array([reward]), np.array([done]), [{"TimeLimit.truncated": truncated}])
+            obs = env.reset()[0] if done else following
+        env.close()
+        print(f"replay buffer at {size}^2: CompactReplayBuffer {compact.stored_bytes() / transitions:,.0f} bytes per "
+              f"transition ({transitions} random actions of profile {name!r}, {compact.frames_stored} frames)")
 
 
 def main() -> None:
@@ -140,6 +161,7 @@ def main() -> None:
     parser.add_argument("--batch-size", type=int, default=4)
     parser.add_argument("--skip-vpg", action="store_true", help="skip the slow VPG-style baseline")
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--transitions", type=int, default=30, help="replay: real transitions stored per profile")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     if args.what == "inference":
@@ -147,7 +169,7 @@ def main() -> None:
     elif args.what == "train":
         bench_train(args.profile, args.repeats, args.batch_size)
     else:
-        bench_replay()
+        bench_replay(args.transitions)
 
 
 if __name__ == "__main__":

@@ -32,12 +32,17 @@ def lazy_attribute(package: str, names: dict[str, str], name: str) -> Any:
     return getattr(importlib.import_module(names[name]), name)
 
 
+def _policies_loading() -> bool:
+    """Whether a module of ``sb3_pushgrasp.policies`` is being imported right now (it loaded SB3)."""
+    return any(getattr(getattr(module, "__spec__", None), "_initializing", False)
+               for name, module in list(sys.modules.items()) if name.startswith("sb3_pushgrasp.policies"))
+
+
 def _add_alias() -> None:
-    from stable_baselines3 import DQN
-
-    from sb3_pushgrasp.policies.policy import PushGraspPolicy
-
-    DQN.policy_aliases["PushGraspPolicy"] = PushGraspPolicy
+    """Import the policy, which adds its alias; where SB3 was loaded by one of our policy modules
+    mid-import, that import goes on to load the policy module, which adds the alias itself."""
+    if not _policies_loading():
+        importlib.import_module("sb3_pushgrasp.policies.policy")
 
 
 class _AliasLoader(importlib.abc.Loader):

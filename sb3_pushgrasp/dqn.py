@@ -11,6 +11,7 @@ from stable_baselines3 import DQN
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
+from sb3_pushgrasp.buffers import CompactReplayBuffer
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 
@@ -35,7 +36,8 @@ class PushGraspDQN(DQN):
     :param double_q: choose the next action with the online network, value it with the target one.
     :param loss: ``"huber"`` (SB3's) or ``"mse"`` (the paper's eq. 4).
     :param grasp_symmetry: also train the opposite rotation of each grasp on the same target.
-    Other arguments are SB3 DQN's.
+    Other arguments are SB3 DQN's; ``replay_buffer_class`` defaults to
+    :class:`~sb3_pushgrasp.buffers.CompactReplayBuffer` (each observation stored once, compressed).
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {**DQN.policy_aliases, "PushGraspPolicy": PushGraspPolicy}
@@ -74,6 +76,8 @@ class PushGraspDQN(DQN):
         self.double_q = double_q
         self.loss = loss
         self.grasp_symmetry = grasp_symmetry
+        if kwargs.get("replay_buffer_class") is None:
+            kwargs["replay_buffer_class"] = CompactReplayBuffer  # each observation once, compressed
         super().__init__(
             policy, env, learning_rate=learning_rate, buffer_size=buffer_size, learning_starts=learning_starts,
             batch_size=batch_size, tau=tau, gamma=gamma, train_freq=train_freq, gradient_steps=gradient_steps,

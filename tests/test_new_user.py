@@ -143,11 +143,10 @@ def test_help_and_usage_errors_load_neither_torch_nor_pybullet():
     assert "HEAVY []" in result.stdout
 
 
-@pytest.mark.parametrize("order", ["package first", "sb3 first"])
-def test_policy_alias_whatever_the_import_order(order):
-    imports = ["import sb3_pushgrasp", "from stable_baselines3 import DQN"]
-    if order == "sb3 first":
-        imports.reverse()
+@pytest.mark.parametrize("first", ["sb3_pushgrasp", "stable_baselines3", "sb3_pushgrasp.policies.q_network",
+                                   "sb3_pushgrasp.policies.backbones", "sb3_pushgrasp.buffers"])
+def test_policy_alias_whatever_the_import_order(first):
+    imports = [f"import {first}", "import sb3_pushgrasp", "from stable_baselines3 import DQN"]
     result = run_python("\n".join([*imports, "print(DQN.policy_aliases['PushGraspPolicy'].__name__)"]))
     assert result.stdout.strip() == "PushGraspPolicy", result.stderr[-2000:]
 

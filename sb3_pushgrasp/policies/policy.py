@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 import torch
 from gymnasium import spaces
+from stable_baselines3 import DQN
 from stable_baselines3.dqn.policies import DQNPolicy
 
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork, check_spaces
@@ -84,3 +85,6 @@ class PushGraspPolicy(DQNPolicy):
             data.pop(key, None)
         data.update(self.q_net_kwargs)
         return data
+
+
+DQN.policy_aliases["PushGraspPolicy"] = PushGraspPolicy  # DQN("PushGraspPolicy", env) works too

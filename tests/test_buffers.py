@@ -1,0 +1,99 @@
+"""CompactReplayBuffer: the same samples as SB3's DictReplayBuffer, in a fraction of the bytes."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+import torch
+from gymnasium import spaces
+from stable_baselines3.common.buffers import DictReplayBuffer
+
+from sb3_pushgrasp.buffers import CompactReplayBuffer
+from sb3_pushgrasp.envs import PushGraspEnv
+
+SIZE = 16
+SPACE = spaces.Dict({"color": spaces.Box(0, 255, (3, SIZE, SIZE), np.uint8),
+                     "height": spaces.Box(0.0, 0.3, (1, SIZE, SIZE), np.float32)})
+ACTIONS = spaces.Discrete(2 * 4 * SIZE * SIZE)
+
+
+def episodes(count: int, rng: np.random.Generator):
+    """SB3-style steps ``(obs, next_obs, action, reward, done, infos)`` with a leading env axis of 1:
+    episodes of 1-6 steps, some terminated, some truncated, next_obs of a step = obs of the next."""
+    def frame():
+        return {"color": rng.integers(0, 256, (1, 3, SIZE, SIZE), dtype=np.uint8),
+                "height": rng.random((1, 1, SIZE, SIZE), dtype=np.float32) * 0.3}
+    for _ in range(count):
+        obs, length, truncated = frame(), int(rng.integers(1, 7)), bool(rng.integers(2))
+        for t in range(length):
+            nxt, last = frame(), t == length - 1
+            infos = [{"TimeLimit.truncated": last and truncated}]
+            yield obs, nxt, rng.integers(ACTIONS.n, size=(1, 1)), rng.random(1).astype(np.float32), np.array([last]), infos
+            obs = nxt
+
+
+def filled(buffer_class, buffer_size: int, steps: list) -> DictReplayBuffer:
+    buffer = buffer_class(buffer_size, SPACE, ACTIONS, device="cpu")
+    for step in steps:
+        buffer.add(*step)
+    return buffer
+
+
+@pytest.mark.parametrize("buffer_size", [7, 40, 400])  # wrapped many times, wrapped once, not full
+def test_samples_equal_dict_replay_buffer(buffer_size):
+    steps = list(episodes(40, np.random.default_rng(0)))
+    plain, compact = filled(DictReplayBuffer, buffer_size, steps), filled(CompactReplayBuffer, buffer_size, steps)
+    assert (compact.pos, compact.full, compact.size()) == (plain.pos, plain.full, plain.size())
+    for seed in range(3):
+        np.random.seed(seed)
+        expected = plain.sample(8)
+        np.random.seed(seed)
+        got = compact.sample(8)
+        for key in ("color", "height"):
+            assert torch.equal(got.observations[key], expected.observations[key])
+            assert torch.equal(got.next_observations[key], expected.next_observations[key])
+        for field in ("actions", "rewards", "dones"):
+            assert torch.equal(getattr(got, field), getattr(expected, field)), field
+    # Each observation once: frames = distinct observations still referred to, at most transitions + episodes.
+    episodes_held = int(compact.dones.sum()) + 1
+    assert compact.frames_stored <= compact.size() + episodes_held
+
+
+def test_pickle_round_trip_and_conversion_of_an_old_buffer():
+    steps = list(episodes(10, np.random.default_rng(1)))
+    plain, compact = filled(DictReplayBuffer, 20, steps), filled(CompactReplayBuffer, 20, steps)
+    for candidate in (pickle.loads(pickle.dumps(compact)), CompactReplayBuffer.from_buffer(plain)):
+        np.random.seed(5)
+        got = candidate.sample(6)
+        np.random.seed(5)
+        expected = compact.sample(6)
+        assert torch.equal(got.next_observations["height"], expected.next_observations["height"])
+        assert torch.equal(got.actions, expected.actions)
+
+
+def test_bad_arguments_are_named():
+    with pytest.raises(ValueError, match="optimize_memory_usage"):
+        CompactReplayBuffer(10, SPACE, ACTIONS, optimize_memory_usage=True)
+    with pytest.raises(ValueError, match="Dict observation space"):
+        CompactReplayBuffer(10, spaces.Box(0, 1, (3,)), ACTIONS)
+    with pytest.raises(ValueError, match="compression_level"):
+        CompactReplayBuffer(10, SPACE, ACTIONS, compression_level=0)
+
+
+def test_real_observations_take_a_few_kib_per_transition():
+    env = PushGraspEnv(heightmap_size=112, num_rotations=4, camera_image_size=(160, 120), num_objects=5)
+    buffer = CompactReplayBuffer(100, env.observation_space, env.action_space, device="cpu")
+    obs, _ = env.reset(seed=0)
+    for step in range(6):
+        action = env.codec.encode("push", step % 4, 56, 40 + 5 * step)
+        nxt, reward, terminated, truncated, info = env.step(action)
+        batch = lambda o: {k: v[None] for k, v in o.items()}  # noqa: E731
+        buffer.add(batch(obs), batch(nxt), np.array([[action]]), np.array([reward]), np.array([terminated or truncated]),
+                   [info])
+        obs = nxt
+    env.close()
+    assert buffer.frames_stored == 7  # six steps of one episode: seven observations
+    per_transition = (buffer.stored_bytes() - 100 * 36) / 6
+    assert per_transition < 64 * 1024 / 4, per_transition  # well under the issue's 64 KiB at 112^2
