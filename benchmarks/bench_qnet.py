@@ -143,7 +143,7 @@ def bench_replay(transitions: int = 30) -> None:
         obs, _ = env.reset(seed=0)
         for _ in range(transitions):
             chosen = int(rng.integers(env.action_space.n))
-            following, reward, terminated, truncated, info = env.step(chosen)
+            following, reward, terminated, truncated, _ = env.step(chosen)
             done = terminated or truncated
             compact.add({k: v[None] for k, v in obs.items()}, {k: v[None] for k, v in following.items()},
                         np.array([[chosen]]), np.array([reward]), np.array([done]), [{"TimeLimit.truncated": truncated}])

@@ -137,11 +137,14 @@ def test_train_evaluate_plot_visualize_record(tmp_path, capsys, monkeypatch):
     run = tmp_path / "run"
     config = tiny_config(tmp_path)
     assert main(["train", "--config", config, "--log-dir", str(run), "--timesteps", "10", "--checkpoint-every", "5"]) == 0
+    out = capsys.readouterr().out
+    assert "step 1/10 (10.0%) | " in out and "step 10/10 (100.0%) | " in out and "actions/s" in out
     rows = read_csv(run / "actions.csv")
     assert tuple(rows[0]) == CSV_COLUMNS and [int(r["step"]) for r in rows] == list(range(1, 11))
     assert (run / "model.zip").exists() and (run / "checkpoints" / "model_10_steps.zip").exists()
     assert (run / "checkpoints" / "model_5_steps.zip").exists()  # every model checkpoint stays; only the newest buffer
-    assert sorted(p.name for p in (run / "checkpoints").glob("*.pkl")) == ["model_replay_buffer_10_steps.pkl"]
+    assert sorted(p.name for p in (run / "checkpoints").glob("model_replay_buffer_*.pkl")) == ["model_replay_buffer_10_steps.pkl"]
+    assert (run / "checkpoints" / "state_5_steps.pkl").exists() and (run / "checkpoints" / "state_10_steps.pkl").exists()
     assert json.loads((run / "run.json").read_text())["env_kwargs"]["heightmap_size"] == 32
 
     monkeypatch.chdir(tmp_path)  # evaluate's default output goes to the working directory, never beside the model
@@ -151,7 +154,8 @@ def test_train_evaluate_plot_visualize_record(tmp_path, capsys, monkeypatch):
     assert {"grasp_success", "completion", "action_efficiency", "actions_per_episode", "pushes_per_episode",
             "per_episode"} <= set(result)
     assert len(result["per_episode"]) == 2 and result["per_episode"][0]["seed"] >= 1_000_000
-    assert "grasp success" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "grasp success" in out and "episode 2/2 (seed 1000001): grasped " in out
 
     assert main(["plot", str(run), "--output", str(tmp_path / "curve.png"), "--window", "3"]) == 0
     assert cv2.imread(str(tmp_path / "curve.png")).shape == (400, 700, 3)
@@ -180,6 +184,87 @@ def test_resume_after_interrupt_continues_without_gap_or_duplicate(tmp_path):
     steps = [int(r["step"]) for r in read_csv(run / "actions.csv")]
     assert steps == list(range(1, 13))
     assert PushGraspDQN.load(run / "model.zip").num_timesteps == 12
+
+
+def monitor_rows(path) -> list[list[str]]:
+    """monitor.csv's episode rows without the wall-clock column."""
+    lines = path.read_text().splitlines()[2:]
+    return [line.split(",")[:2] + line.split(",")[3:] for line in lines]
+
+
+def test_resume_is_faithful_same_rows_as_an_uninterrupted_run(tmp_path, capsys):
+    """Interrupted at step 6 (Ctrl-C) and resumed, a run logs exactly the rows of one that ran
+    through: the same scenes, actions, rewards and episodes (the episode in progress is replayed)."""
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    args = ["--timesteps", "14", "--checkpoint-every", "100"]
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(whole), *args]) == 0
+    interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtSixthStep")
+    assert main(["train", "--config", interrupted, "--log-dir", str(split), *args]) == 130
+    assert (split / "checkpoints" / "model_6_steps.zip").exists()
+    capsys.readouterr()
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(split), *args, "--resume"]) == 0
+    assert "resumed from step 6" in capsys.readouterr().out
+    assert read_csv(split / "actions.csv") == read_csv(whole / "actions.csv")
+    assert monitor_rows(split / "monitor.csv") == monitor_rows(whole / "monitor.csv")
+    assert len({(r["episode"], r["primitive"], r["pixel_row"], r["pixel_col"]) for r in read_csv(whole / "actions.csv")}) > 3
+
+    # A hard kill after step 22 (no model.zip; the last checkpoint is step 16): actions.csv and
+    # monitor.csv (an episode ended at step 20) are cut back to step 16 and redone once.
+    whole22, killed = tmp_path / "whole22", tmp_path / "killed"
+    args22 = ["--timesteps", "22", "--checkpoint-every", "8"]
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(whole22), *args22]) == 0
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(killed), *args22]) == 0
+    assert {p.name for p in (killed / "checkpoints").glob("model_*_steps.zip")} == {"model_8_steps.zip",
+                                                                                    "model_16_steps.zip"}
+    (killed / "model.zip").unlink()
+    assert len(monitor_rows(killed / "monitor.csv")) == 2  # episodes ended at steps 10 and 20
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(killed), *args22, "--resume"]) == 0
+    assert read_csv(killed / "actions.csv") == read_csv(whole22 / "actions.csv")
+    assert monitor_rows(killed / "monitor.csv") == monitor_rows(whole22 / "monitor.csv")
+
+
+def test_resume_from_a_checkpoint_made_before_resume_states_and_compact_buffers(tmp_path, capsys):
+    """Old checkpoints: a DictReplayBuffer pickle and no state file. They resume, from a fresh scene."""
+    import pickle
+
+    from stable_baselines3.common.buffers import DictReplayBuffer
+
+    from sb3_pushgrasp.buffers import CompactReplayBuffer
+
+    run = tmp_path / "run"
+    interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtFifthStep")
+    assert main(["train", "--config", interrupted, "--log-dir", str(run), "--timesteps", "8"]) == 130
+    folder = run / "checkpoints"
+    compact = pickle.loads((folder / "model_replay_buffer_5_steps.pkl").read_bytes())
+    old = DictReplayBuffer(compact.buffer_size, compact.observation_space, compact.action_space, device="cpu")
+    for pos in range(compact.pos):
+        obs = {k: v[None] for k, v in compact._decode(int(compact.obs_ids[pos, 0])).items()}
+        nxt = {k: v[None] for k, v in compact._decode(int(compact.next_ids[pos, 0])).items()}
+        old.add(obs, nxt, compact.actions[pos], compact.rewards[pos], compact.dones[pos], [{}])
+    (folder / "model_replay_buffer_5_steps.pkl").write_bytes(pickle.dumps(old))
+    (folder / "state_5_steps.pkl").unlink()
+    capsys.readouterr()
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "8", "--resume"]) == 0
+    assert "no saved random state, so a fresh scene follows" in capsys.readouterr().out
+    assert [int(r["step"]) for r in read_csv(run / "actions.csv")] == list(range(1, 9))
+    model = PushGraspDQN.load(run / "model.zip")
+    assert model.num_timesteps == 8
+    assert isinstance(CompactReplayBuffer.from_buffer(old), CompactReplayBuffer)
+
+
+def test_checkpoints_come_at_absolute_multiples_after_a_resume_and_by_the_clock(tmp_path):
+    run = tmp_path / "run"
+    interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtFifthStep")
+    assert main(["train", "--config", interrupted, "--log-dir", str(run), "--timesteps", "9", "--checkpoint-every", "4"]) == 130
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "9",
+                 "--checkpoint-every", "4", "--resume"]) == 0
+    names = {p.name for p in (run / "checkpoints").glob("model_*_steps.zip")}
+    assert names == {"model_4_steps.zip", "model_5_steps.zip", "model_8_steps.zip"}  # 8, not 5 + 4
+    clock = tmp_path / "clock"
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(clock), "--timesteps", "3",
+                 "--checkpoint-every", "100", "--checkpoint-minutes", "1e-9"]) == 0
+    assert {p.name for p in (clock / "checkpoints").glob("model_*_steps.zip")} == {
+        "model_1_steps.zip", "model_2_steps.zip"}  # each between two actions; step 3 ends the run: model.zip
 
 
 def test_zoo_train_enjoy_record_with_pushgrasp_dqn_and_plain_dqn(tmp_path, monkeypatch, capsys):
@@ -294,6 +379,20 @@ def test_learning_speed_finds_the_first_full_window_at_the_threshold(tmp_path):
     assert learning_speed(str(tmp_path), threshold=0.75, window=4) == {"final_rolling_success": 1.0,
                                                                      "steps_to_threshold": 14}
     assert learning_speed(str(tmp_path), threshold=0.75, window=20)["steps_to_threshold"] is None
+
+
+def test_progress_line_reads_slow_rates_and_eta():
+    from types import SimpleNamespace
+
+    from sb3_pushgrasp.callbacks.progress import ProgressCallback, format_duration
+
+    metrics = SimpleNamespace(recent=[True, False, True, True], episodes=[SimpleNamespace(index=3)])
+    progress = ProgressCallback(total=3000, every_seconds=60, metrics=metrics)
+    progress._start_step, progress._start_time = 40, 1000.0
+    progress.num_timesteps = 47  # 7 actions in 100 s: 0.07 actions per second
+    line = progress.line(now=1100.0)
+    assert line == "step 47/3000 (1.6%) | 14.3 s/action | ETA 11h43m | rolling grasp success 75% (last 4) | episode 3"
+    assert format_duration(59) == "59s" and format_duration(61) == "1m01s"
 
 
 def test_prune_replay_buffers_keeps_the_newest(tmp_path, capsys):

@@ -8,7 +8,7 @@ from __future__ import annotations
 import csv
 import os
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -89,8 +89,24 @@ class GraspMetricsCallback(BaseCallback):
         self.episodes: list[_Episode] = []
         self.finished: list[dict[str, float]] = []
         self._next_episode = 0
+        self._restored = False
         self._handle: Any = None
         self._writer: Any = None
+
+    # -- resume ---------------------------------------------------------------------------------
+    def state_dict(self) -> dict[str, Any]:
+        """Everything the callback counts (groups, rolling window, open episodes), for a checkpoint."""
+        return {"group": asdict(self.group), "recent": list(self.recent), "episodes": [asdict(e) for e in self.episodes],
+                "finished": list(self.finished), "next_episode": self._next_episode}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Go on from :meth:`state_dict`'s counts: a resumed run logs what an uninterrupted one would."""
+        self.group = _Group(**state["group"])
+        self.recent = deque(state["recent"], maxlen=self.rolling_window)
+        self.episodes = [_Episode(**e) for e in state["episodes"]]
+        self.finished = list(state["finished"])
+        self._next_episode = int(state["next_episode"])
+        self._restored = True
 
     # -- lifetime -------------------------------------------------------------------------------
     def _on_training_start(self) -> None:
@@ -101,7 +117,7 @@ class GraspMetricsCallback(BaseCallback):
         folder = os.path.dirname(os.path.abspath(path))
         os.makedirs(folder, exist_ok=True)
         existing = os.path.exists(path) and os.path.getsize(path) > 0
-        if existing:
+        if existing and not self._restored:  # without saved counts, episodes go on after the file's
             with open(path, newline="", encoding="utf-8") as handle:
                 episodes = [int(row["episode"]) for row in csv.DictReader(handle)]
             self._next_episode = max(episodes, default=-1) + 1

@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import copy
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -126,11 +127,13 @@ class PushGraspEnv(gym.Env):
         self._episode_limit = 0
         self._placed = self._grasped = self._out = self._steps = self._no_change = 0
         self._closed = False
+        self._episode_start_state: dict[str, Any] | None = None
 
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
-        super().reset(seed=seed)
         self._require_open()
+        super().reset(seed=seed)
+        self._episode_start_state = copy.deepcopy(self.np_random.bit_generator.state)
         spec = (options or {}).get("scene")
         given = spec is not None
         if spec is None:
@@ -288,6 +291,13 @@ class PushGraspEnv(gym.Env):
             "color": np.ascontiguousarray(self._heightmap.color.transpose(2, 0, 1)),
             "height": self._heightmap.height[None].astype(height_dtype),
         }
+
+    @property
+    def episode_start_state(self) -> dict[str, Any] | None:
+        """``np_random``'s bit-generator state when this episode's scene was drawn: restore it and
+        ``reset()`` without a seed to draw the same scene again (a faithful resume replays the
+        episode's actions from there). None before the first reset."""
+        return copy.deepcopy(self._episode_start_state)
 
     @property
     def heightmap(self) -> Heightmap | None:

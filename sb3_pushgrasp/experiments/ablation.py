@@ -81,12 +81,13 @@ def ablation(log_dir: str = os.path.join("runs", "ablation"), timesteps: int | N
         else:
             trained = train(env_id, path, profile, budget, seed, run_dir, resume=latest_checkpoint(run_dir) is not None,
                             env_overrides=env_overrides, policy_overrides=policy_overrides,
-                            algorithm_overrides=algorithm_overrides, progress_bar=False, verbose=verbose)
+                            algorithm_overrides=algorithm_overrides, verbose=verbose)
             if trained.interrupted:
                 raise KeyboardInterrupt
             model_path = trained.model_path
+        print(f"{env_id}: evaluating on {episodes} episodes", flush=True)
         summary = evaluate(model_path, env_id, episodes=episodes, seed=seed, env_overrides=env_overrides,
-                           output=os.path.join(run_dir, "evaluation.json"))
+                           output=os.path.join(run_dir, "evaluation.json"), progress=True)
         results[env_id] = {key: summary[key] for key in ("grasp_success", "completion", "action_efficiency",
                                                          "actions_per_episode", "grasp_attempts")}
         results[env_id]["timesteps"] = budget

@@ -47,7 +47,8 @@ def _train(args: argparse.Namespace) -> int:
     from sb3_pushgrasp.experiments.train import train
 
     result = train(args.env, args.config, args.profile, args.timesteps, args.seed, args.log_dir, args.device, args.resume,
-                   args.checkpoint_every, args.keep_buffers)
+                   args.checkpoint_every, args.keep_buffers, progress_seconds=args.progress_seconds,
+                   checkpoint_minutes=args.checkpoint_minutes)
     if result.interrupted:
         return 130
     print(f"trained {result.timesteps} steps; model: {result.model_path}; logs: {result.log_dir}")
@@ -58,7 +59,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     from sb3_pushgrasp.experiments.evaluate import evaluate, format_suite_table, format_table
 
     result = evaluate(_model_path(args.model), args.env, args.scenario, args.episodes, args.seed, args.output,
-                      device=args.device)
+                      device=args.device, progress=True)
     if "per_file" in result:
         print(format_suite_table(result["per_file"], result))
     print(format_table(result))
@@ -71,7 +72,7 @@ def _generalization(args: argparse.Namespace) -> int:
 
     from sb3_pushgrasp.experiments.generalization import format_generalization, generalization
 
-    table = generalization(_model_path(args.model), args.appearances, args.seed)
+    table = generalization(_model_path(args.model), args.appearances, args.seed, progress=True)
     text = format_generalization(table)
     print(text)
     if args.output:
@@ -159,7 +160,12 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--log-dir", help="run folder (default: runs/<env>_<profile>_seed<seed>)")
     train.add_argument("--device", default="auto", help="torch device (default: auto)")
     train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --log-dir")
-    train.add_argument("--checkpoint-every", type=int, default=500, help="steps between checkpoints (default: 500)")
+    train.add_argument("--checkpoint-every", type=int, default=500,
+                       help="a checkpoint at every multiple of this many steps (default: 500)")
+    train.add_argument("--checkpoint-minutes", type=float, default=10.0,
+                       help="and one after this many minutes since the last, so a hard kill loses minutes (default: 10)")
+    train.add_argument("--progress-seconds", type=float, default=30.0,
+                       help="seconds between progress lines (steps, rate, ETA, rolling success; default: 30)")
     train.add_argument("--keep-buffers", type=int, default=1,
                        help="checkpointed replay buffers to keep, newest first; 0 keeps all (default: 1)")
     train.set_defaults(handler=_train)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import asdict, dataclass
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -61,14 +62,25 @@ def _episode_options(scene: Any, k: int, episode_seed: int) -> dict[str, Any] | 
     return {"scene": scene if k == 0 else jitter_scene(scene, np.random.default_rng(episode_seed))}
 
 
-def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: int = 1000,
-                 scene: Any = None) -> list[EpisodeStats]:
+def print_episode(label: str) -> Callable[[int, int, EpisodeStats, list[EpisodeStats]], None]:
+    """A progress printer for :func:`run_episodes`: one line per finished episode, flushed."""
+    def show(k: int, total: int, stats: EpisodeStats, done: list[EpisodeStats]) -> None:
+        attempts = sum(e.grasps for e in done)
+        rate = sum(e.grasp_successes for e in done) / attempts if attempts else 0.0
+        print(f"{label}episode {k + 1}/{total} (seed {stats.seed}): grasped {stats.objects_grasped}/{stats.num_objects} "
+              f"in {stats.actions} actions ({stats.pushes} pushes); grasp success so far {rate:.1%}", flush=True)
+    return show
+
+
+def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: int = 1000, scene: Any = None,
+                 on_episode: Callable[[int, int, EpisodeStats, list[EpisodeStats]], None] | None = None) -> list[EpisodeStats]:
     """Greedy episodes on seeds ``seed + EVAL_SEED_OFFSET + k``; each ends when the env says so.
 
     :param scene: a :class:`~sb3_pushgrasp.sim.scenes.SceneSpec` to play in every episode: as it
         is in the first, each object shifted by a seeded ±3 mm (``SCENE_JITTER``) in the others.
+    :param on_episode: called after each episode with ``(k, episodes, its stats, all so far)``.
     """
-    results = []
+    results: list[EpisodeStats] = []
     for k in range(episodes):
         episode_seed = seed + EVAL_SEED_OFFSET + k
         obs, info = env.reset(seed=episode_seed, options=_episode_options(scene, k, episode_seed))
@@ -89,6 +101,8 @@ def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: in
             if terminated or truncated:
                 break
         results.append(stats)
+        if on_episode is not None:
+            on_episode(k, episodes, stats, results)
     return results
 
 
@@ -162,13 +176,15 @@ def _scene_files(scenario: str | None) -> list[str]:
 
 
 def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = None, episodes: int = 30, seed: int = 0,
-             output: str | None = None, env_overrides: dict[str, Any] | None = None, device: str = "auto") -> dict[str, Any]:
+             output: str | None = None, env_overrides: dict[str, Any] | None = None, device: str = "auto",
+             progress: bool = False) -> dict[str, Any]:
     """Evaluate a saved model; writes ``output`` (default: ``evaluation.json`` in the working directory,
     never beside the model, which for the shipped one is inside the installed package).
 
     :param scenario: the env's scenario (default: the model's). A scene file plays ``episodes``
         times, jittered after the first; ``"challenging"`` plays every file of the shipped suite
         ``episodes`` times and adds ``per_file`` summaries.
+    :param progress: print a line per episode.
     """
     from sb3_pushgrasp.experiments.train import make_env
     from sb3_pushgrasp.sim.scenes import CHALLENGING, read_scene_file
@@ -184,11 +200,13 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
         if files:
             stats = []
             for path in files:
-                file_stats = run_episodes(model, env, episodes, seed, scene=read_scene_file(path))
-                per_file[os.path.splitext(os.path.basename(path))[0]] = summarize(file_stats)
+                name = os.path.splitext(os.path.basename(path))[0]
+                shown = print_episode(f"{name}: ") if progress else None
+                file_stats = run_episodes(model, env, episodes, seed, scene=read_scene_file(path), on_episode=shown)
+                per_file[name] = summarize(file_stats)
                 stats += file_stats
         else:
-            stats = run_episodes(model, env, episodes, seed)
+            stats = run_episodes(model, env, episodes, seed, on_episode=print_episode("") if progress else None)
     finally:
         env.close()
     result = {"model": os.path.abspath(model_path), "env_id": env_id, "env_kwargs": kwargs, "seed": seed,

@@ -29,8 +29,11 @@ def schedule(novel_per_scene: int, appearances: int) -> list[list[str]]:
 
 
 def generalization(model_path: str, appearances: int = 30, seed: int = 0,
-                   env_overrides: dict[str, Any] | None = None) -> dict[str, dict[str, list[int]]]:
-    """``{group: {shape: [successes, appearances]}}`` for every group of the paper."""
+                   env_overrides: dict[str, Any] | None = None, progress: bool = False) -> dict[str, dict[str, list[int]]]:
+    """``{group: {shape: [successes, appearances]}}`` for every group of the paper.
+
+    :param progress: print a line per scene.
+    """
     from sb3_pushgrasp.experiments.evaluate import EVAL_SEED_OFFSET, env_settings, load_model
     from sb3_pushgrasp.experiments.train import make_env
     from sb3_pushgrasp.sim.objects import shape_names
@@ -48,7 +51,8 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
         for novel_count, known_count in GROUPS:
             group = f"{novel_count}U+{known_count}K"
             counts = {shape: [0, 0] for shape in NOVEL}
-            for novel_shapes in schedule(novel_count, appearances):
+            scenes = schedule(novel_count, appearances)
+            for index, novel_shapes in enumerate(scenes):
                 shapes = novel_shapes + [known[int(k)] for k in rng.integers(len(known), size=known_count)]
                 obs, _ = env.reset(seed=int(rng.integers(1 << 31)), options={"scene": scattered_scene(rng, shapes)})
                 for shape in novel_shapes:
@@ -60,6 +64,9 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
                         counts[info["grasped_shape"]][0] += 1
                     if terminated or truncated:
                         break
+                if progress:
+                    found = ", ".join(f"{shape} {k}/{n}" for shape, (k, n) in counts.items())
+                    print(f"{group} scene {index + 1}/{len(scenes)}: novel shapes grasped so far {found}", flush=True)
             table[group] = counts
     finally:
         env.close()

@@ -2,29 +2,42 @@
 
 A run folder holds ``run.json`` (env id and keyword arguments, the config used), ``actions.csv``
 (one row per action, :class:`GraspMetricsCallback`), ``monitor.csv`` (SB3's episode log),
-``checkpoints/`` (the model every ``checkpoint_every`` steps, with its replay buffer; only the newest
-``keep_buffers`` buffers are kept, since one is about 500 MB at 112^2 and resuming needs only the
-newest) and ``model.zip``.
+``checkpoints/`` (:mod:`~sb3_pushgrasp.experiments.checkpoints`: model, replay buffer and resume
+state at every multiple of ``checkpoint_every`` steps, every ``checkpoint_minutes`` and on Ctrl-C;
+only the newest ``keep_buffers`` buffers are kept) and ``model.zip``. Progress goes to standard
+output as plain lines (:class:`~sb3_pushgrasp.callbacks.progress.ProgressCallback`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
-import re
+import signal
+import threading
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-from stable_baselines3.common.callbacks import CheckpointCallback
 
+from sb3_pushgrasp.experiments.checkpoints import (
+    ResumeState,
+    RunCheckpoints,
+    TrainingStopped,
+    buffer_path,
+    check_keep_buffers,
+    latest_checkpoint,
+    prune_replay_buffers,
+    read_state,
+    restore_run,
+    truncate_lines,
+)
 from sb3_pushgrasp.experiments.config import TrainConfig, default_config_path, import_callback, load_config
 
 __all__ = ["TrainResult", "latest_checkpoint", "make_env", "prune_replay_buffers", "resolve_profile", "train"]
 
-CHECKPOINT_PATTERN = re.compile(r"^model_(\d+)_steps\.zip$")
-BUFFER_PATTERN = re.compile(r"^model_replay_buffer_(\d+)_steps\.pkl$")
 
 
 @dataclass
@@ -67,34 +80,6 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], log_dir: str | None = None
                    info_keywords=("objects_grasped", "num_objects"))
 
 
-def latest_checkpoint(log_dir: str) -> tuple[int, Path] | None:
-    """``(steps, path)`` of the newest ``checkpoints/model_<steps>_steps.zip``, or None."""
-    folder = Path(log_dir) / "checkpoints"
-    found = [(int(m.group(1)), p) for p in folder.glob("model_*_steps.zip") if (m := CHECKPOINT_PATTERN.match(p.name))]
-    return max(found) if found else None
-
-
-def _buffer_path(checkpoint: Path, steps: int) -> Path:
-    """The replay buffer saved beside ``checkpoints/model_<steps>_steps.zip``, named as SB3's ``CheckpointCallback`` does."""
-    return checkpoint.with_name(f"model_replay_buffer_{steps}_steps.pkl")
-
-
-def _check_keep_buffers(keep: int) -> None:
-    if keep < 0:
-        raise ValueError(f"keep_buffers must be >= 0 (0 keeps all), got {keep}")
-
-
-def prune_replay_buffers(checkpoint_dir: str | os.PathLike, keep: int) -> list[Path]:
-    """Delete all but the newest ``keep`` checkpointed replay buffers (``keep`` 0 deletes none); returns the deleted."""
-    _check_keep_buffers(keep)
-    found = sorted((int(m.group(1)), p) for p in Path(checkpoint_dir).glob("model_replay_buffer_*_steps.pkl")
-                   if (m := BUFFER_PATTERN.match(p.name)))
-    doomed = [path for _, path in found[:-keep]] if keep else []
-    for path in doomed:
-        path.unlink()
-    return doomed
-
-
 def _check_log_dir(log_dir: str) -> None:
     try:
         os.makedirs(log_dir, exist_ok=True)
@@ -104,35 +89,16 @@ def _check_log_dir(log_dir: str) -> None:
         raise ValueError(f"log dir {log_dir!r} is not writable")
 
 
-def _save_checkpoint(model: Any, log_dir: str, keep_buffers: int) -> Path:
-    path = Path(log_dir) / "checkpoints" / f"model_{model.num_timesteps}_steps.zip"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    model.save(path)
-    model.save_replay_buffer(_buffer_path(path, model.num_timesteps))
-    prune_replay_buffers(path.parent, keep_buffers)
-    return path
-
-
-class PruningCheckpointCallback(CheckpointCallback):
-    """SB3's ``CheckpointCallback`` saving the replay buffer too, then :func:`prune_replay_buffers`."""
-
-    def __init__(self, save_freq: int, save_path: str, keep_buffers: int) -> None:
-        super().__init__(save_freq, save_path, name_prefix="model", save_replay_buffer=True)
-        self.keep_buffers = keep_buffers
-
-    def _on_step(self) -> bool:
-        result = super()._on_step()
-        if self.n_calls % self.save_freq == 0:
-            prune_replay_buffers(self.save_path, self.keep_buffers)
-        return result
-
-
-def _callbacks(config: TrainConfig, log_dir: str, checkpoint_every: int, keep_buffers: int, verbose: int) -> list[Any]:
+def _callbacks(config: TrainConfig, log_dir: str, total: int, checkpoint_every: int, checkpoint_minutes: float,
+               keep_buffers: int, progress_seconds: float | None, verbose: int) -> tuple[list[Any], Any, RunCheckpoints]:
+    """The run's callbacks, in order: metrics, progress lines, checkpoints, the config's own."""
     from sb3_pushgrasp.callbacks import GraspMetricsCallback
+    from sb3_pushgrasp.callbacks.progress import ProgressCallback
 
     metrics = GraspMetricsCallback(csv_path=os.path.join(log_dir, "actions.csv"), verbose=verbose)
-    checkpoints = PruningCheckpointCallback(checkpoint_every, os.path.join(log_dir, "checkpoints"), keep_buffers)
-    return [metrics, checkpoints, *(import_callback(path) for path in config.callbacks)]
+    checkpoints = RunCheckpoints(log_dir, checkpoint_every, checkpoint_minutes * 60, keep_buffers, metrics, verbose)
+    progress = [] if progress_seconds is None else [ProgressCallback(total, progress_seconds, metrics)]
+    return [metrics, *progress, checkpoints, *(import_callback(path) for path in config.callbacks)], metrics, checkpoints
 
 
 def _tensorboard_dir(log_dir: str) -> str | None:
@@ -142,15 +108,6 @@ def _tensorboard_dir(log_dir: str) -> str | None:
     except ImportError:
         return None
     return os.path.join(log_dir, "tensorboard")
-
-
-def _progress_bar_available() -> bool:
-    try:
-        import rich  # noqa: F401
-        import tqdm  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 def train(
@@ -167,22 +124,23 @@ def train(
     env_overrides: dict[str, Any] | None = None,
     policy_overrides: dict[str, Any] | None = None,
     algorithm_overrides: dict[str, Any] | None = None,
-    progress_bar: bool = True,
+    progress_seconds: float | None = 30.0,
     verbose: int = 1,
+    checkpoint_minutes: float = 10.0,
 ) -> TrainResult:
     """Train PushGraspDQN on ``env_id`` with its config entry; see the module docstring for the files.
 
     :param timesteps: total actions of the run (default: the config's ``n_timesteps``).
-    :param resume: continue from the newest checkpoint in ``log_dir``: the step count, the replay
-        buffer and the CSV go on from there (rows logged after that checkpoint are dropped, so
-        nothing is counted twice).
+    :param resume: continue from the newest checkpoint in ``log_dir`` exactly where it stopped
+        (:mod:`~sb3_pushgrasp.experiments.checkpoints`); rows of ``actions.csv`` and ``monitor.csv``
+        written after that checkpoint are dropped, so nothing is counted twice.
+    :param checkpoint_every: a checkpoint at every multiple of this many steps.
+    :param checkpoint_minutes: and one after this many minutes of wall-clock time since the last.
     :param keep_buffers: checkpointed replay buffers to keep, newest first (0 keeps all).
+    :param progress_seconds: seconds between progress lines (None: none).
     :param env_overrides, policy_overrides, algorithm_overrides: keyword arguments that replace the
         config's (tests use them to shrink a run).
     """
-    from sb3_pushgrasp.callbacks.grasp_metrics import truncate_csv
-    from sb3_pushgrasp.dqn import PushGraspDQN
-
     profile = resolve_profile(profile, device)
     path = config_path or str(default_config_path(profile))
     config = load_config(path, env_id)
@@ -190,7 +148,7 @@ def train(
     config.policy_kwargs.update(policy_overrides or {})
     config.algorithm_kwargs.update(algorithm_overrides or {})
     total = int(timesteps if timesteps is not None else config.n_timesteps)
-    _check_keep_buffers(keep_buffers)
+    check_keep_buffers(keep_buffers)
     if total < 1:
         raise ValueError(f"timesteps must be >= 1, got {total}")
     log_dir = log_dir or os.path.join("runs", f"{env_id}_{profile}_seed{seed}")
@@ -198,35 +156,101 @@ def train(
     checkpoint = latest_checkpoint(log_dir) if resume else None
     if resume and checkpoint is None:
         raise ValueError(f"--resume: no checkpoint in {os.path.join(log_dir, 'checkpoints')!r}")
+    callbacks, metrics, checkpoints = _callbacks(config, log_dir, total, checkpoint_every, checkpoint_minutes,
+                                                 keep_buffers, progress_seconds, verbose)
+    state = read_state(checkpoint[1], checkpoint[0]) if checkpoint is not None else None
+    if state is not None:  # before the Monitor opens monitor.csv for appending
+        truncate_lines(os.path.join(log_dir, "monitor.csv"), state.monitor_lines)
     env = make_env(env_id, config.env_kwargs, log_dir, seed, append_monitor=checkpoint is not None)
-    if checkpoint is not None:
-        steps, model_path = checkpoint
-        model = PushGraspDQN.load(model_path, env=env, device=device)
-        saved_buffer = _buffer_path(model_path, steps)
-        if saved_buffer.exists():
-            model.load_replay_buffer(saved_buffer)
-        truncate_csv(os.path.join(log_dir, "actions.csv"), steps)
-        model._last_obs = None  # the checkpoint's last observation belongs to the old env: start from a reset
-    else:
-        model = PushGraspDQN(config.policy, env, policy_kwargs=config.policy_kwargs, seed=seed, device=device,
-                             verbose=verbose, tensorboard_log=_tensorboard_dir(log_dir), **config.algorithm_kwargs)
-    _write_run_file(log_dir, config, profile, path, seed, total)
-    remaining = total - model.num_timesteps
-    interrupted = False
     try:
-        if remaining > 0:
-            model.learn(remaining, callback=_callbacks(config, log_dir, checkpoint_every, keep_buffers, verbose),
-                        reset_num_timesteps=checkpoint is None, progress_bar=progress_bar and _progress_bar_available())
-    except KeyboardInterrupt:
-        interrupted = True
-        saved = _save_checkpoint(model, log_dir, keep_buffers)
-        print(f"interrupted at step {model.num_timesteps}: saved {saved}; continue with --resume")
+        model = _resume(checkpoint, state, env, device, log_dir, metrics, checkpoints) if checkpoint is not None else \
+            _new_model(config, env, seed, device, verbose, log_dir)
+        _write_run_file(log_dir, config, profile, path, seed, total)
+        interrupted = _learn(model, total, callbacks, checkpoints, fresh=checkpoint is None)
     finally:
         env.close()
     final = os.path.join(log_dir, "model.zip")
     if not interrupted:
         model.save(final)
     return TrainResult(log_dir, final, model.num_timesteps, interrupted)
+
+
+def _new_model(config: TrainConfig, env: gym.Env, seed: int, device: str, verbose: int, log_dir: str) -> Any:
+    from sb3_pushgrasp.dqn import PushGraspDQN
+
+    return PushGraspDQN(config.policy, env, policy_kwargs=config.policy_kwargs, seed=seed, device=device,
+                        verbose=verbose, tensorboard_log=_tensorboard_dir(log_dir), **config.algorithm_kwargs)
+
+
+def _resume(checkpoint: tuple[int, Path], state: ResumeState | None, env: gym.Env, device: str, log_dir: str,
+            metrics: Any, checkpoints: RunCheckpoints) -> Any:
+    """The checkpointed model with its replay buffer, the CSV cut back, the episode replayed."""
+    from sb3_pushgrasp.buffers import CompactReplayBuffer
+    from sb3_pushgrasp.callbacks.grasp_metrics import truncate_csv
+    from sb3_pushgrasp.dqn import PushGraspDQN
+
+    steps, model_path = checkpoint
+    model = PushGraspDQN.load(model_path, env=env, device=device)
+    saved_buffer = buffer_path(model_path, steps)
+    if saved_buffer.exists():
+        model.load_replay_buffer(saved_buffer)
+        if not isinstance(model.replay_buffer, CompactReplayBuffer):  # a checkpoint from before it existed
+            model.replay_buffer = CompactReplayBuffer.from_buffer(model.replay_buffer)
+    else:
+        print(f"warning: {saved_buffer} is missing (pruned by --keep-buffers?): the replay buffer starts empty",
+              flush=True)
+    truncate_csv(os.path.join(log_dir, "actions.csv"), steps)
+    if state is None:
+        model._last_obs = None  # no saved random state: start from a fresh scene
+        print(f"resumed from step {steps} ({model_path}); it has no saved random state, so a fresh scene follows",
+              flush=True)
+        return model
+    episode_actions = sum(len(e["actions"]) for e in state.episodes)
+    restore_run(model, state, metrics, checkpoints)
+    print(f"resumed from step {steps} ({model_path}): replayed the current episode's {episode_actions} action(s), "
+          "random state restored", flush=True)
+    return model
+
+
+def _learn(model: Any, total: int, callbacks: list[Any], checkpoints: RunCheckpoints, fresh: bool) -> bool:
+    """``model.learn`` up to ``total`` steps; Ctrl-C saves a checkpoint between two actions and
+    stops (a second Ctrl-C stops at once). Returns whether the run was interrupted."""
+    remaining = total - model.num_timesteps
+    if remaining <= 0:
+        return False
+    with _stop_on_ctrl_c(checkpoints):
+        try:
+            model.learn(remaining, callback=callbacks, reset_num_timesteps=fresh, progress_bar=False)
+        except TrainingStopped as stopped:
+            print(f"interrupted: {stopped}; the same command with --resume goes on from there", flush=True)
+            return True
+        except KeyboardInterrupt:
+            last = latest_checkpoint(checkpoints.log_dir)
+            since = "the start" if last is None else f"step {last[0]}"
+            print(f"stopped at once at step {model.num_timesteps}; --resume goes on from the last checkpoint ({since})",
+                  flush=True)
+            return True
+    return False
+
+
+@contextlib.contextmanager
+def _stop_on_ctrl_c(checkpoints: RunCheckpoints) -> Iterator[None]:
+    """The first SIGINT asks for a checkpoint and a stop after the current action; the next one
+    interrupts at once. Only in the main thread (where Python delivers signals)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def ask_to_stop(signum: int, frame: Any) -> None:
+        checkpoints.stop_requested = True
+        signal.signal(signal.SIGINT, previous)
+        print("\nCtrl-C: saving a checkpoint after this action, then stopping (Ctrl-C again stops at once)", flush=True)
+
+    previous = signal.signal(signal.SIGINT, ask_to_stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _write_run_file(log_dir: str, config: TrainConfig, profile: str, path: str, seed: int, total: int) -> None:

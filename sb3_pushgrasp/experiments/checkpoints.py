@@ -1,0 +1,289 @@
+"""Checkpoints a run can be trusted to resume from, exactly.
+
+A checkpoint is taken between two actions, where SB3 starts collecting the next one (the last
+action stored, its gradient step done): ``checkpoints/model_<N>_steps.zip`` (the model),
+``model_replay_buffer_<N>_steps.pkl`` (the replay buffer) and ``state_<N>_steps.pkl``: every
+random generator the run draws from (NumPy's global one, Python's, torch's, the env's and the
+action space's), the metrics callback's counts, the line count of ``monitor.csv`` and, per env,
+the random state its current episode's scene was drawn from with the actions taken since.
+
+Resuming rebuilds that episode by replaying those actions from the same scene (the simulator is
+deterministic), then restores the generators, so the run goes on as if it had not stopped: the
+same scenes, the same actions, the same rows in ``actions.csv``.
+
+Checkpoints come at absolute multiples of ``every_steps`` (step 500, 1000, ... however often the
+run was resumed), after ``every_seconds`` of wall-clock time since the last one, and when a
+Ctrl-C asks the run to stop.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import random
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+
+__all__ = [
+    "ResumeState",
+    "RunCheckpoints",
+    "TrainingStopped",
+    "count_lines",
+    "latest_checkpoint",
+    "prune_replay_buffers",
+    "restore_run",
+    "save_checkpoint",
+    "truncate_lines",
+]
+
+CHECKPOINT_PATTERN = re.compile(r"^model_(\d+)_steps\.zip$")
+BUFFER_PATTERN = re.compile(r"^model_replay_buffer_(\d+)_steps\.pkl$")
+STATE_VERSION = 1
+
+
+class TrainingStopped(Exception):
+    """Raised between two actions once a stop was asked for and the checkpoint is saved."""
+
+    def __init__(self, steps: int, path: Path) -> None:
+        super().__init__(f"stopped at step {steps}: saved {path}")
+        self.steps, self.path = steps, path
+
+
+@dataclass
+class ResumeState:
+    """What a checkpoint needs beyond SB3's model and replay buffer (module docstring)."""
+
+    steps: int
+    rng: dict[str, Any]
+    metrics: dict[str, Any] | None
+    monitor_lines: int
+    episodes: list[dict[str, Any]]  # per env: {"start_state": ..., "actions": [int, ...]}
+    version: int = STATE_VERSION
+
+
+# -- files ------------------------------------------------------------------------------------------
+def buffer_path(checkpoint: Path, steps: int) -> Path:
+    """The replay buffer beside ``model_<steps>_steps.zip`` (named as SB3's ``CheckpointCallback`` names it)."""
+    return checkpoint.with_name(f"model_replay_buffer_{steps}_steps.pkl")
+
+
+def state_path(checkpoint: Path, steps: int) -> Path:
+    return checkpoint.with_name(f"state_{steps}_steps.pkl")
+
+
+def latest_checkpoint(log_dir: str) -> tuple[int, Path] | None:
+    """``(steps, path)`` of the newest ``checkpoints/model_<steps>_steps.zip``, or None."""
+    folder = Path(log_dir) / "checkpoints"
+    found = [(int(m.group(1)), p) for p in folder.glob("model_*_steps.zip") if (m := CHECKPOINT_PATTERN.match(p.name))]
+    return max(found) if found else None
+
+
+def check_keep_buffers(keep: int) -> None:
+    if keep < 0:
+        raise ValueError(f"keep_buffers must be >= 0 (0 keeps all), got {keep}")
+
+
+def prune_replay_buffers(checkpoint_dir: str | os.PathLike, keep: int) -> list[Path]:
+    """Delete all but the newest ``keep`` checkpointed replay buffers (``keep`` 0 deletes none); returns the deleted."""
+    check_keep_buffers(keep)
+    found = sorted((int(m.group(1)), p) for p in Path(checkpoint_dir).glob("model_replay_buffer_*_steps.pkl")
+                   if (m := BUFFER_PATTERN.match(p.name)))
+    doomed = [path for _, path in found[:-keep]] if keep else []
+    for path in doomed:
+        path.unlink()
+    return doomed
+
+
+def truncate_lines(path: str, keep: int) -> None:
+    """Cut a text file back to its first ``keep`` lines (``monitor.csv`` back to a checkpoint)."""
+    if not os.path.exists(path):
+        return
+    with open(path, encoding="utf-8") as handle:
+        lines = handle.readlines()
+    if len(lines) > keep:
+        with open(path, "w", encoding="utf-8") as handle:
+            handle.writelines(lines[:keep])
+
+
+def count_lines(path: str) -> int:
+    """Lines in a text file (0 where it does not exist)."""
+    if not os.path.exists(path):
+        return 0
+    with open(path, encoding="utf-8") as handle:
+        return sum(1 for _ in handle)
+
+
+# -- random state -------------------------------------------------------------------------------
+def _envs(model: Any) -> list[Any]:
+    return list(getattr(model.get_env(), "envs", []))
+
+
+def capture_rng(model: Any) -> dict[str, Any]:
+    """Every generator a run draws from: global NumPy, Python, torch (and CUDA), each env's
+    ``np_random`` and action space, and the model's action space."""
+    envs = _envs(model)
+    return {
+        "numpy": np.random.get_state(),
+        "python": random.getstate(),
+        "torch": torch.get_rng_state(),
+        "cuda": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else None,
+        "env": [env.unwrapped.np_random.bit_generator.state for env in envs],
+        "env_action_space": [env.action_space.np_random.bit_generator.state for env in envs],
+        "action_space": model.action_space.np_random.bit_generator.state,
+    }
+
+
+def restore_rng(model: Any, rng: dict[str, Any]) -> None:
+    """Put back what :func:`capture_rng` took."""
+    np.random.set_state(rng["numpy"])
+    random.setstate(rng["python"])
+    torch.set_rng_state(rng["torch"])
+    if rng["cuda"] is not None and torch.cuda.is_available():
+        torch.cuda.set_rng_state_all(rng["cuda"])
+    for env, env_state, space_state in zip(_envs(model), rng["env"], rng["env_action_space"], strict=True):
+        env.unwrapped.np_random.bit_generator.state = env_state
+        env.action_space.np_random.bit_generator.state = space_state
+    model.action_space.np_random.bit_generator.state = rng["action_space"]
+
+
+# -- saving -----------------------------------------------------------------------------------------
+def save_checkpoint(model: Any, log_dir: str, keep_buffers: int, state: ResumeState | None = None) -> Path:
+    """Write the model, its replay buffer and (given) the resume state for ``model.num_timesteps``."""
+    steps = model.num_timesteps
+    path = Path(log_dir) / "checkpoints" / f"model_{steps}_steps.zip"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    model.save(path)
+    model.save_replay_buffer(buffer_path(path, steps))
+    if state is not None:
+        with open(state_path(path, steps), "wb") as handle:
+            pickle.dump(state, handle)
+    prune_replay_buffers(path.parent, keep_buffers)
+    return path
+
+
+@dataclass
+class _Episode:
+    start_state: dict[str, Any] | None
+    actions: list[int] = field(default_factory=list)
+
+
+class RunCheckpoints(BaseCallback):
+    """Checkpoints between two actions (module docstring): at absolute multiples of
+    ``every_steps``, after ``every_seconds`` since the last one, and when :attr:`stop_requested`
+    is set (then :class:`TrainingStopped` is raised after saving).
+
+    :param metrics: the run's :class:`~sb3_pushgrasp.callbacks.GraspMetricsCallback`, whose counts are saved.
+    """
+
+    def __init__(self, log_dir: str, every_steps: int, every_seconds: float, keep_buffers: int,
+                 metrics: Any = None, verbose: int = 0) -> None:
+        super().__init__(verbose)
+        if every_steps < 1:
+            raise ValueError(f"checkpoint_every must be >= 1 step, got {every_steps}")
+        if not every_seconds > 0:
+            raise ValueError(f"checkpoint interval must be > 0 seconds, got {every_seconds}")
+        self.log_dir, self.every_steps, self.every_seconds = log_dir, every_steps, every_seconds
+        self.keep_buffers, self.metrics = keep_buffers, metrics
+        self.stop_requested = False
+        self.episodes: list[_Episode] = []
+        self._saved_at = -1
+        self._saved_time = time.monotonic()
+
+    def continue_episodes(self, episodes: list[dict[str, Any]]) -> None:
+        """Go on recording the episodes a resumed run replayed."""
+        self.episodes = [_Episode(e["start_state"], list(e["actions"])) for e in episodes]
+
+    def _on_training_start(self) -> None:
+        self._saved_at, self._saved_time = self.num_timesteps, time.monotonic()
+        if not self.episodes:
+            self.episodes = [_Episode(env.unwrapped.episode_start_state) for env in _envs(self.model)]
+
+    def _on_step(self) -> bool:
+        actions = np.asarray(self.locals["actions"]).reshape(-1)
+        dones = np.asarray(self.locals["dones"]).reshape(-1)
+        for index, env in enumerate(_envs(self.model)):
+            if dones[index]:  # the vec env has reset it: a new episode from a new scene
+                self.episodes[index] = _Episode(env.unwrapped.episode_start_state)
+            else:
+                self.episodes[index].actions.append(int(actions[index]))
+        return True
+
+    def _due(self) -> bool:
+        if self.num_timesteps == self._saved_at:
+            return False
+        return (self.stop_requested or self.num_timesteps % self.every_steps == 0
+                or time.monotonic() - self._saved_time >= self.every_seconds)
+
+    def _on_rollout_start(self) -> None:
+        if not self._due():
+            return
+        path = self.save()
+        if self.stop_requested:
+            raise TrainingStopped(self.num_timesteps, path)
+
+    def _on_training_end(self) -> None:
+        if self.num_timesteps % self.every_steps == 0 and self.num_timesteps != self._saved_at:
+            self.save()
+
+    def save(self) -> Path:
+        """Write a checkpoint of the run as it is now (call between two actions)."""
+        state = ResumeState(
+            steps=self.num_timesteps,
+            rng=capture_rng(self.model),
+            metrics=self.metrics.state_dict() if self.metrics is not None else None,
+            monitor_lines=count_lines(os.path.join(self.log_dir, "monitor.csv")),
+            episodes=[{"start_state": e.start_state, "actions": list(e.actions)} for e in self.episodes],
+        )
+        path = save_checkpoint(self.model, self.log_dir, self.keep_buffers, state)
+        self._saved_at, self._saved_time = self.num_timesteps, time.monotonic()
+        if self.verbose:
+            print(f"checkpoint at step {self.num_timesteps}: {path}", flush=True)
+        return path
+
+
+# -- resuming ---------------------------------------------------------------------------------------
+def read_state(checkpoint: Path, steps: int) -> ResumeState | None:
+    """The resume state saved with a checkpoint, or None for a checkpoint made before they existed."""
+    path = state_path(checkpoint, steps)
+    if not path.exists():
+        return None
+    try:
+        with open(path, "rb") as handle:
+            state = pickle.load(handle)
+    except Exception as error:
+        raise ValueError(f"resume state {str(path)!r} could not be read: {error}") from None
+    if not isinstance(state, ResumeState) or state.version != STATE_VERSION:
+        raise ValueError(f"resume state {str(path)!r} is not a version-{STATE_VERSION} ResumeState")
+    return state
+
+
+def replay_episode(env: Any, start_state: dict[str, Any] | None, actions: list[int]) -> dict[str, np.ndarray]:
+    """Rebuild an episode: its scene from ``start_state``, then ``actions``; the last observation."""
+    if start_state is not None:
+        env.unwrapped.np_random.bit_generator.state = start_state
+    obs, _ = env.reset()
+    for action in actions:
+        obs, *_ = env.step(action)
+    return obs
+
+
+def restore_run(model: Any, state: ResumeState, metrics: Any, checkpoints: RunCheckpoints) -> None:
+    """Replay each env's current episode, then put back the generators and the callbacks' counts."""
+    envs = _envs(model)
+    if len(envs) != len(state.episodes):
+        raise ValueError(f"the checkpoint has {len(state.episodes)} env(s), the run {len(envs)}")
+    observations = [replay_episode(env, e["start_state"], e["actions"]) for env, e in zip(envs, state.episodes, strict=True)]
+    model._last_obs = {key: np.stack([o[key] for o in observations]) for key in observations[0]}
+    model._last_original_obs = model._last_obs
+    model._last_episode_starts = np.array([not e["actions"] for e in state.episodes])
+    restore_rng(model, state.rng)
+    if metrics is not None and state.metrics is not None:
+        metrics.load_state_dict(state.metrics)
+    checkpoints.continue_episodes(state.episodes)
