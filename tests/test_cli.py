@@ -17,9 +17,7 @@ def test_scene_writes_picture_per_camera(tmp_path, capsys, rig, cameras):
     assert main(["scene", "--scenario", "gathering", "--rig", rig, "--seed", "2", "--profile", "fast", "--out", str(out)]) == 0
     picture = cv2.imread(str(out))
     assert picture is not None
-    panel = 240 + 22  # panel height plus label strip
-    assert picture.shape[0] == panel * (cameras + 1)  # one row per camera, one for the fused maps
-    assert picture.shape[1] == 2 * 320
+    assert picture.shape[:2] == (round(3.5 * (cameras + 1) * 90), round(8.4 * 90))  # a row per camera, one fused
     assert f"{rig} rig ({cameras} camera(s)" in capsys.readouterr().out
 
 
@@ -37,3 +35,20 @@ def test_python_dash_m_runs(tmp_path):
     done = subprocess.run([sys.executable, "-m", "sb3_pushgrasp", "scene", "--scenario", "pile"],
                           capture_output=True, text=True, check=False)
     assert done.returncode == 2 and "unknown scenario 'pile'" in done.stderr
+
+
+def test_readme_command_reference_is_the_parser():
+    """The README's command reference is generated from the parser: every command and option, as
+    ``--help`` gives them. Regenerate it with ``markdown_commands()`` when the parser changes."""
+    from pathlib import Path
+
+    from sb3_pushgrasp.experiments.cli import build_parser, markdown_commands
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    block = readme.split("<!-- commands:start -->\n", 1)[1].split("<!-- commands:end -->", 1)[0]
+    assert block == markdown_commands(), "README's command reference is stale: paste markdown_commands() into it"
+    for name, sub in next(a for a in build_parser()._actions if hasattr(a, "choices") and a.choices).choices.items():
+        assert f"### `sb3-pushgrasp {name}`" in block
+        for action in sub._actions:
+            for flag in action.option_strings:
+                assert flag in block or action.dest == "help", (name, flag)

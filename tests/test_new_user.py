@@ -203,3 +203,18 @@ def test_top_down_puts_plus_y_up_and_draws_angles_counter_clockwise():
     up = draw_action(blank, "push", 16, 16, np.pi / 2, 32, 0.014, push_distance=0.1)  # 90 deg: along +y
     ys, xs = np.nonzero(up[..., 0])
     assert ys.min() < 160 - 50 and ys.max() < 175 and abs(xs.mean() - 165) < 10  # the arrow points up
+
+
+def test_figures_draw_maps_from_above_in_world_metres():
+    import numpy as np
+
+    from sb3_pushgrasp.experiments.figures import pyplot, top_down_map
+    from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS as B
+
+    figure, axis = pyplot().subplots()
+    artist = top_down_map(axis, np.zeros((32, 32)), B, "t", cmap="viridis", colorbar="height (cm)", figure=figure)
+    assert artist.origin == "lower" and tuple(artist.get_extent()) == (B.x[0], B.x[1], B.y[0], B.y[1])  # row 0 at y_min
+    low, high = axis.transData.transform([(B.x[0], B.y[0]), (B.x[1], B.y[1])])
+    assert high[0] > low[0] and high[1] > low[1]  # +x to the right, +y up on the page
+    assert axis.get_xlabel().startswith("x (m)") and axis.get_ylabel() == "y (m)"
+    pyplot().close(figure)

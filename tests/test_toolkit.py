@@ -162,7 +162,7 @@ def test_train_evaluate_plot_visualize_record(tmp_path, capsys, monkeypatch):
 
     assert main(["visualize", "--model", str(run / "model.zip"), "--output", str(tmp_path / "q.png")]) == 0
     picture = cv2.imread(str(tmp_path / "q.png"))
-    assert picture.shape == (320 + 22, 4 * 320, 3)  # colour, height, push Q, grasp Q
+    assert picture.shape == (round(4.6 * 90), round(4 * 4.6 * 90), 3)  # colour, height, push Q, grasp Q
 
     capsys.readouterr()
     assert main(["record", "--model", str(run / "model.zip"), "--max-actions", "2", "--output", "ep.mp4",

@@ -6,6 +6,7 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -27,13 +28,15 @@ def _scene(args: argparse.Namespace) -> int:
     folder = os.path.dirname(os.path.abspath(args.out))
     if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
         raise UsageError(f"cannot write {args.out!r}: folder {folder!r} does not exist or is not writable")
-    profile = get_profile(args.profile)
+    from sb3_pushgrasp.experiments.train import resolve_profile
+
+    profile = get_profile(resolve_profile(args.profile))
     rng = np.random.default_rng(args.seed)
     spec = generate_scene(args.scenario, rng, num_objects=args.num_objects)
     with Tabletop(args.rig, profile.heightmap_size, profile.camera_image_size) as table:
         kept = table.load_scene(spec)
         heightmap, images = table.observe()
-        picture = scene_picture(images, heightmap)
+        picture = scene_picture(images, heightmap, table.bounds)
     if not cv2.imwrite(args.out, picture[..., ::-1]):
         raise UsageError(f"cannot write {args.out!r}: OpenCV could not encode a PNG there")
     seen = float(heightmap.seen.mean())
@@ -135,28 +138,63 @@ def _model_path(model: str | None) -> str:
     return shipped_model()
 
 
+DESCRIPTIONS = {
+    "train": "Train PushGraspDQN with the config entry of the env id (default "
+             "zoo_configs/pushgrasp_dqn_<profile>.yml): progress lines, metrics (actions.csv), checkpoints "
+             "(model, replay buffer and random state) at every multiple of --checkpoint-every steps, every "
+             "--checkpoint-minutes and on Ctrl-C, then model.zip. --resume goes on from the newest checkpoint "
+             "exactly as if the run had not stopped.",
+    "evaluate": "The greedy policy on fresh seeds (from 1,000,000 on), a line per episode; prints grasp success, "
+                "completion, action efficiency, actions, pushes and objects lost per episode and writes them as "
+                "JSON. --scenario challenging plays every file of the shipped suite --episodes times and adds a "
+                "table per file; a scene file's repeats after the first shift each object by a seeded +-3 mm.",
+    "generalization": "The paper's Table I: groups 1U+5K, 3U+3K, 5U+1K, each novel shape (triangle, semicircle, "
+                      "cylinder) appearing --appearances times per group, printed beside the paper's numbers.",
+    "ablation": "The paper's Fig. 5: trains and evaluates the four methods (or those named) in "
+                "<log-dir>/<env id>; writes ablation.md (beside the paper's 83.5 / 76.1 / 57.3 / 78.5, with each "
+                "method's final rolling success and first step at 80 %) and ablation.png. A finished run of the same "
+                "env, profile and budget is reused and a checkpointed one resumed, so methods can train in separate "
+                "processes and one last call gathers them.",
+    "plot": "Rolling grasp success (last --window attempts) versus training step, one line per run folder.",
+    "visualize": "One scene seen from above: colour heightmap, height map, push and grasp Q maps (max over "
+                 "rotations), with the chosen action drawn as it is executed.",
+    "record": "An MP4 of the greedy policy clearing one scene: the arm seen obliquely every 0.1 s of simulated "
+              "time beside the top view the action was chosen from, the action drawn. Needs the video extra "
+              "(imageio, imageio-ffmpeg).",
+    "scene": "Build a scene and picture what each camera sees (RGB, depth) and the fused top-down maps.",
+    "zoo": "RL-Zoo with PushGraspDQN as algo pushgrasp_dqn and the env ids registered: zoo train (the default) "
+           "and zoo enjoy are RL-Zoo's scripts; zoo record-video takes RL-Zoo's record_video options and writes "
+           "the MP4 of 'record' with the env keywords saved with the run. Works for dqn and pushgrasp_dqn runs.",
+}
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sb3-pushgrasp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
-    scene = commands.add_parser("scene", help="build a scene and picture what the robot sees")
+
+    def command(name: str, summary: str, **kwargs: Any) -> argparse.ArgumentParser:
+        return commands.add_parser(name, help=summary, description=DESCRIPTIONS[name], **kwargs)
+
+    scene = command("scene", "build a scene and picture what the robot sees")
     scene.add_argument("--scenario", default="random",
                        help="random, gathering, covering, packed, challenging, a mix like 3U+3K, or a scene file "
                             "(default: random)")
     scene.add_argument("--rig", default="dual", choices=["dual", "single", "top"], help="camera rig (default: dual)")
     scene.add_argument("--seed", type=int, default=0, help="scene seed (default: 0)")
     scene.add_argument("--num-objects", type=int, default=10, help="objects for generated scenarios (default: 10)")
-    scene.add_argument("--profile", default="paper", choices=["paper", "fast"],
-                       help="paper: 640x480 cameras -> 224x224 heightmap; fast: 320x240 -> 112x112 (default: paper)")
+    scene.add_argument("--profile", default="auto", choices=["paper", "fast", "auto"],
+                       help="paper: 640x480 cameras -> 224x224 heightmap; fast: 320x240 -> 112x112; "
+                            "auto: paper on CUDA, fast on CPU, as train (default: auto)")
     scene.add_argument("--out", default="scene.png", help="PNG to write (default: scene.png)")
     scene.set_defaults(handler=_scene)
 
-    train = commands.add_parser("train", help="train PushGraspDQN (default: the paper's method, auto profile)")
+    train = command("train", "train PushGraspDQN (default: the paper's method, auto profile)")
     train.add_argument("--env", default="PushGrasp-v0", help="env id (default: PushGrasp-v0)")
     train.add_argument("--config", help="RL-Zoo style YAML (default: zoo_configs/pushgrasp_dqn_<profile>.yml)")
     train.add_argument("--profile", default="auto", choices=["paper", "fast", "auto"],
                        help="auto: paper on CUDA, fast on CPU (default: auto)")
     train.add_argument("--timesteps", type=int, help="actions to train (default: the config's n_timesteps)")
-    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--seed", type=int, default=0, help="seed of the env, exploration and network (default: 0)")
     train.add_argument("--log-dir", help="run folder (default: runs/<env>_<profile>_seed<seed>)")
     train.add_argument("--device", default="auto", help="torch device (default: auto)")
     train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --log-dir")
@@ -170,49 +208,52 @@ def build_parser() -> argparse.ArgumentParser:
                        help="checkpointed replay buffers to keep, newest first; 0 keeps all (default: 1)")
     train.set_defaults(handler=_train)
 
-    evaluate = commands.add_parser("evaluate", help="greedy policy on fresh seeds: grasp success, completion, ...")
+    evaluate = command("evaluate", "greedy policy on fresh seeds: grasp success, completion, ...")
     evaluate.add_argument("--model", help="model .zip (default: the shipped model)")
     evaluate.add_argument("--env", help="env id (default: the model's run.json, else PushGrasp-v0)")
     evaluate.add_argument("--scenario", help="scenario (default: the model's); 'challenging' plays every file of the "
                           "shipped suite; a scene file's repeats after the first shift each object by a seeded +-3 mm")
     evaluate.add_argument("--episodes", type=int, default=30, help="episodes (per file with 'challenging'; default: 30)")
-    evaluate.add_argument("--seed", type=int, default=0)
+    evaluate.add_argument("--seed", type=int, default=0, help="episode k plays seed 1,000,000 + seed + k (default: 0)")
     evaluate.add_argument("--output", help="JSON file (default: evaluation.json in the working directory)")
-    evaluate.add_argument("--device", default="auto")
+    evaluate.add_argument("--device", default="auto", help="torch device (default: auto)")
     evaluate.set_defaults(handler=_evaluate)
 
-    general = commands.add_parser("generalization", help="the paper's Table I: novel shapes in 1U+5K, 3U+3K, 5U+1K")
+    general = command("generalization", "the paper's Table I: novel shapes in 1U+5K, 3U+3K, 5U+1K")
     general.add_argument("--model", help="model .zip (default: the shipped model)")
-    general.add_argument("--appearances", type=int, default=30, help="appearances of each novel shape per group")
-    general.add_argument("--seed", type=int, default=0)
-    general.add_argument("--output", help="JSON file for the counts")
+    general.add_argument("--appearances", type=int, default=30,
+                         help="appearances of each novel shape per group (default: 30, the paper's)")
+    general.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: 0)")
+    general.add_argument("--output", help="also write the counts to this JSON file")
     general.set_defaults(handler=_generalization)
 
-    ablation = commands.add_parser("ablation", help="the paper's Fig. 5: four methods, one budget")
+    ablation = command("ablation", "the paper's Fig. 5: four methods, one budget")
     ablation.add_argument("--timesteps", type=int, help="actions per method (default: the config's)")
-    ablation.add_argument("--profile", default="auto", choices=["paper", "fast", "auto"])
-    ablation.add_argument("--seed", type=int, default=0)
-    ablation.add_argument("--episodes", type=int, default=30, help="evaluation episodes per method")
+    ablation.add_argument("--profile", default="auto", choices=["paper", "fast", "auto"],
+                          help="auto: paper on CUDA, fast on CPU (default: auto)")
+    ablation.add_argument("--seed", type=int, default=0, help="training and evaluation seed (default: 0)")
+    ablation.add_argument("--episodes", type=int, default=30, help="evaluation episodes per method (default: 30)")
     ablation.add_argument("--config", help="RL-Zoo style YAML (default: zoo_configs/pushgrasp_dqn_<profile>.yml)")
-    ablation.add_argument("--log-dir", default=os.path.join("runs", "ablation"))
+    ablation.add_argument("--log-dir", default=os.path.join("runs", "ablation"),
+                          help="folder of the runs, one per env id (default: runs/ablation)")
     ablation.add_argument("--methods", nargs="+", metavar="ENV_ID",
                           help="env ids to run (default: all four); finished runs in --log-dir are reused")
     ablation.set_defaults(handler=_ablation)
 
-    plot = commands.add_parser("plot", help="training curves from run folders -> PNG")
+    plot = command("plot", "training curves from run folders -> PNG")
     plot.add_argument("log_dirs", nargs="+", help="run folders holding actions.csv")
-    plot.add_argument("--output", default="training.png")
+    plot.add_argument("--output", default="training.png", help="PNG to write (default: training.png)")
     plot.add_argument("--window", type=int, default=200, help="grasp attempts in the rolling rate (default: 200)")
     plot.set_defaults(handler=_plot)
 
-    visualize = commands.add_parser("visualize", help="one scene with its push and grasp Q maps -> PNG")
+    visualize = command("visualize", "one scene with its push and grasp Q maps -> PNG")
     visualize.add_argument("--model", help="model .zip (default: the shipped model)")
     visualize.add_argument("--scenario", help="scenario (default: the model's)")
-    visualize.add_argument("--seed", type=int, default=0)
-    visualize.add_argument("--output", default="qmaps.png")
+    visualize.add_argument("--seed", type=int, default=0, help="scene seed (default: 0)")
+    visualize.add_argument("--output", default="qmaps.png", help="PNG to write (default: qmaps.png)")
     visualize.set_defaults(handler=_visualize)
 
-    record = commands.add_parser("record", help="MP4 of the greedy policy clearing a scene, each action drawn")
+    record = command("record", "MP4 of the greedy policy clearing a scene, each action drawn")
     record.add_argument("--model", help="model .zip (default: the shipped model)")
     record.add_argument("--env", help="env id (default: the model's run.json, else PushGrasp-v0)")
     record.add_argument("--scenario", help="scenario (default: the model's)")
@@ -222,15 +263,49 @@ def build_parser() -> argparse.ArgumentParser:
                         help="video frames per second; a frame is 0.1 s of simulated time (default: 10, real time)")
     record.add_argument("--output", default="episode.mp4", help="MP4 to write (default: episode.mp4)")
     record.add_argument("--strip", help="also write a PNG of four frames of the episode")
-    record.add_argument("--device", default="auto")
+    record.add_argument("--device", default="auto", help="torch device (default: auto)")
     record.set_defaults(handler=_record)
 
-    zoo = commands.add_parser("zoo", add_help=False,
-                              help="RL-Zoo with PushGraspDQN as algo 'pushgrasp_dqn': zoo [train|enjoy|record-video] ARGS")
-    zoo.add_argument("zoo_args", nargs=argparse.REMAINDER,
-                     help="train (default), enjoy or record-video, then the arguments of RL-Zoo's script")
+    zoo = command("zoo", "RL-Zoo with PushGraspDQN as algo 'pushgrasp_dqn': zoo [train|enjoy|record-video] ARGS",
+                  add_help=False)
+    zoo.add_argument("zoo_args", nargs=argparse.REMAINDER, metavar="[train|enjoy|record-video] ARGS",
+                     help="the script (default: train), then its RL-Zoo arguments")
     zoo.set_defaults(handler=_zoo)
     return parser
+
+
+def _option_name(action: argparse.Action) -> str:
+    if not action.option_strings:
+        return (action.metavar or action.dest.upper()) + (" ..." if action.nargs in ("+", "*", argparse.REMAINDER) else "")
+    flag = action.option_strings[-1]
+    if action.nargs == 0:
+        return flag
+    placeholder = {int: "N", float: "X"}.get(action.type, action.dest.upper())  # type: ignore[call-overload]
+    value = "{" + ",".join(map(str, action.choices)) + "}" if action.choices else (action.metavar or placeholder)
+    return f"{flag} {value}" + (" ..." if action.nargs in ("+", "*") else "")
+
+
+def _markdown_text(text: str) -> str:
+    """Plain help text as Markdown: angle brackets escaped (GitHub would take ``<profile>`` for HTML)."""
+    return text.replace("<", "&lt;").replace(">", "&gt;")
+
+
+def markdown_commands(parser: argparse.ArgumentParser | None = None) -> str:
+    """Every command with its description and options, in Markdown: the README's command
+    reference is this text (a test holds them equal), so the two cannot drift apart."""
+    parser = parser or build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    parts = []
+    for name, sub in commands.choices.items():
+        parts += [f"### `sb3-pushgrasp {name}`", "", _markdown_text(sub.description or ""), ""]
+        rows = [a for a in sub._actions if a.dest not in ("help",)]
+        if rows:
+            parts += ["| option | meaning |", "| --- | --- |"]
+            for action in rows:
+                meaning = _markdown_text(action.help or "").replace("|", "\\|")
+                parts.append(f"| `{_option_name(action).replace('|', chr(92) + '|')}` | {meaning} |")
+            parts.append("")
+    return "\n".join(parts).rstrip() + "\n"
 
 
 def _is_usage_error(error: Exception) -> bool:

@@ -36,18 +36,17 @@ def grasp_curve(rows: list[dict[str, str]], window: int = 200) -> tuple[np.ndarr
 def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: Sequence[str] | None = None,
               title: str = "Grasp success during training") -> str:
     """One PNG with each run's rolling grasp success versus training step (action)."""
-    try:
-        import matplotlib
+    from sb3_pushgrasp.experiments.figures import pyplot
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        raise ValueError("plot needs matplotlib: pip install 'sb3-pushgrasp[plot]'") from None
+    plt = pyplot()
     figure, axis = plt.subplots(figsize=(7, 4), dpi=100)
     for index, log_dir in enumerate(log_dirs):
         steps, rate = grasp_curve(read_actions(log_dir), window)
         label = labels[index] if labels else os.path.basename(os.path.normpath(log_dir))
-        axis.plot(steps, 100 * rate, label=label)
+        full = min(window - 1, len(steps))  # before this many attempts the window is not yet full
+        line, = axis.plot(steps[full:], 100 * rate[full:], label=label)
+        axis.plot(steps[:full + 1], 100 * rate[:full + 1], color=line.get_color(), lw=0.8, ls=":")
+    axis.plot([], [], color="0.4", lw=0.8, ls=":", label=f"fewer than {window} attempts so far")
     axis.set_xlabel("training step (actions)")
     axis.set_ylabel(f"grasp success, last {window} attempts (%)")
     axis.set_ylim(0, 100)

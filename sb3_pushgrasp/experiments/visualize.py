@@ -8,43 +8,42 @@ from typing import Any
 import cv2
 import numpy as np
 
-from sb3_pushgrasp.experiments.pictures import colorize, panel
+from sb3_pushgrasp.experiments.figures import draw_world_action, figure_to_rgb, pyplot, top_down_map
+from sb3_pushgrasp.vision.heightmap import HeightmapGrid
 
 __all__ = ["q_map_picture", "visualize"]
 
 
-def _draw_action(image: np.ndarray, row: int, col: int, angle: float, size: int) -> np.ndarray:
-    """Mark the chosen pixel and draw its direction (column = +x, row = +y) on an upscaled copy."""
-    image = image.copy()
-    scale = image.shape[0] / size
-    centre = (int((col + 0.5) * scale), int((row + 0.5) * scale))
-    tip = (int(centre[0] + 0.08 * image.shape[0] * math.cos(angle)), int(centre[1] + 0.08 * image.shape[0] * math.sin(angle)))
-    cv2.circle(image, centre, max(3, image.shape[0] // 60), (255, 0, 0), 2)
-    cv2.arrowedLine(image, centre, tip, (255, 0, 0), 2, tipLength=0.3)
-    return image
-
-
 def q_map_picture(color: np.ndarray, height: np.ndarray, q_maps: np.ndarray, primitives: tuple[str, ...],
-                  action: tuple[int, int, int, int], num_rotations: int, panel_height: int = 320) -> np.ndarray:
-    """RGB picture: colour heightmap, height map, then per primitive its Q map (max over rotations).
+                  action: tuple[int, int, int, int], grid: HeightmapGrid, push_distance: float = 0.05,
+                  dpi: int = 90) -> np.ndarray:
+    """RGB picture: colour heightmap, height map, then per primitive its Q map (max over
+    rotations), all seen from above, the chosen action drawn on each (as it is executed).
 
     :param color: ``(S, S, 3)`` uint8; ``height`` ``(S, S)`` metres; ``q_maps`` ``(P, R, S, S)``.
-    :param action: chosen ``(primitive index, rotation, row, col)``, drawn on every panel.
+    :param action: chosen ``(primitive index, rotation, row, col)``.
     """
-    size = height.shape[0]
+    plt = pyplot()
     p, r, row, col = action
-    angle = 2 * math.pi * r / num_rotations
+    rotations = q_maps.shape[1]
+    angle = 2 * math.pi * r / rotations
+    x, y = (float(v) for v in grid.pixel_to_world(row, col))
     low, high = float(q_maps.min()), float(q_maps.max())
-    images = [(color, "colour heightmap"), (colorize(height, 0.0, max(0.1, float(height.max()))), "height map")]
+    figure, axes = plt.subplots(1, 2 + len(primitives), figsize=(4.6 * (2 + len(primitives)), 4.6), dpi=dpi)
+    bounds = grid.bounds
+    top_down_map(axes[0], color, bounds, "colour heightmap")
+    top_down_map(axes[1], height * 100, bounds, "height map", cmap="viridis", vmin=0.0,
+                 vmax=max(10.0, float(height.max()) * 100), colorbar="height above the table (cm)", figure=figure)
     for index, name in enumerate(primitives):
-        label = f"{name} Q (max over rotations) {low:.2f}..{high:.2f}"
-        images.append((colorize(q_maps[index].max(axis=0), low, high), label))
-    chosen = f"chosen: {primitives[p]} at ({row}, {col}), {math.degrees(angle):.1f} deg"
-    panels = []
-    for k, (image, label) in enumerate(images):
-        big = cv2.resize(image, (panel_height, panel_height), interpolation=cv2.INTER_NEAREST)
-        panels.append(panel(_draw_action(big, row, col, angle, size), chosen if k == 0 else label, panel_height))
-    return np.concatenate(panels, axis=1)
+        top_down_map(axes[2 + index], q_maps[index].max(axis=0), bounds, f"{name} Q, max over {rotations} rotations",
+                     cmap="magma", vmin=low, vmax=high, colorbar="Q value", figure=figure)
+    for axis in axes:
+        draw_world_action(axis, primitives[p], x, y, angle, push_distance)
+    figure.suptitle(f"chosen: {primitives[p]} at pixel (row {row}, col {col}) = (x {x:.3f}, y {y:.3f}) m, "
+                    f"{math.degrees(angle):.1f} deg counter-clockwise from +x, Q {float(q_maps[p, r, row, col]):.3f}",
+                    fontsize=11)
+    figure.tight_layout()
+    return figure_to_rgb(figure)
 
 
 def visualize(model_path: str, output: str, scenario: str | None = None, seed: int = 0,
@@ -63,7 +62,7 @@ def visualize(model_path: str, output: str, scenario: str | None = None, seed: i
         index = int(np.argmax(maps))
         p, r, row, col = (int(v) for v in np.unravel_index(index, maps.shape))
         picture = q_map_picture(base.heightmap.color, base.heightmap.height, maps, base.codec.primitives, (p, r, row, col),
-                                base.codec.num_rotations)
+                                base.world.grid, base.push_distance)
     finally:
         env.close()
     if not cv2.imwrite(output, picture[..., ::-1]):
