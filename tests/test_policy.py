@@ -233,3 +233,26 @@ def test_warm_up_explores_with_the_same_rule():
         action, buffer_action = model._sample_action(learning_starts=50, n_envs=1)
         decoded = env.codec.decode(int(action[0]))
         assert obs["height"][0, decoded.row, decoded.col] > 0.01 and buffer_action[0] == action[0]
+
+
+@pytest.mark.slow
+def test_longer_learning_run_reaches_95_percent_on_the_block_task():
+    """The long learning check (``pytest -m slow``; 18 min on the 2-core CPU with a training run
+    beside it): 1000 steps, three seeds, each > 95 % greedy success on 100 fresh episodes (all
+    three reached 100/100). The default suite keeps the 300-step check above."""
+    for seed in range(3):
+        env = BlockGraspEnv(SIZE, ROTATIONS)
+        model = PushGraspDQN(
+            "PushGraspPolicy", env, seed=seed, learning_starts=40, batch_size=8, buffer_size=2000, learning_rate=1e-3,
+            exploration_fraction=0.4, exploration_initial_eps=1.0, exploration_final_eps=0.05, target_update_interval=20,
+            policy_kwargs={**TINY_POLICY, "optimizer_class": torch.optim.Adam, "optimizer_kwargs": {}},
+        )
+        model.learn(1000)
+        test_env = BlockGraspEnv(SIZE, ROTATIONS)
+        successes = 0
+        for episode in range(100):
+            obs, _ = test_env.reset(seed=20_000 + episode)
+            action, _ = model.predict(obs, deterministic=True)
+            successes += int(test_env.step(int(action))[4]["grasp_success"] is True)
+        print(f"seed {seed}: greedy grasp success after 1000 steps: {successes}/100")
+        assert successes > 95, (seed, successes)
