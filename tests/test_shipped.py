@@ -39,4 +39,4 @@ def test_evaluate_and_visualize_default_to_the_shipped_model(tmp_path):
     assert main(["evaluate", "--episodes", "1", "--output", str(tmp_path / "e.json")]) == 0
     assert json.loads((tmp_path / "e.json").read_text())["model"] == shipped_model()
     assert main(["visualize", "--output", str(tmp_path / "q.png")]) == 0
-    assert cv2.imread(str(tmp_path / "q.png")).shape[1] == 4 * 320
+    assert cv2.imread(str(tmp_path / "q.png")).shape[1] == round(4 * 4.6 * 90)  # colour, height, push Q, grasp Q
