@@ -1,0 +1,109 @@
+"""Statistics over seeds: interquartile mean with stratified-bootstrap 95 % intervals (rliable),
+probability of improvement, and mean curves with bootstrap bands.
+
+Scores of a method are a ``(runs, tasks)`` array: one row per seed, one column per scene family
+(random, covering, ...). rliable (Agarwal et al., 2021) resamples runs within each task; with a
+single run an interval is that run's value on both sides.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+__all__ = ["PAPER_COMPARISONS", "format_interval", "interval_estimates", "mean_curve_band", "probabilities_of_improvement"]
+
+# The paper's three claims: (better method, compared with)
+PAPER_COMPARISONS = (
+    ("PushGrasp-v0", "PushGraspSingleReward-v0", "piecewise > single reward"),
+    ("PushGrasp-v0", "PushGraspSingleView-v0", "dual > single view"),
+    ("PushGrasp-v0", "GraspOnly-v0", "push + grasp > grasp only"),
+)
+DEFAULT_REPS = 2000  # bootstrap resamples: 95 % bounds stable to about 0.01 on scores in [0, 1]
+
+
+def _rliable() -> tuple[Any, Any]:
+    try:
+        from rliable import library, metrics
+    except ImportError as error:
+        raise ValueError(f"statistics need rliable ({error}): pip install 'sb3-pushgrasp[stats]'") from None
+    return library, metrics
+
+
+def _check(scores: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    checked = {}
+    for name, values in scores.items():
+        array = np.asarray(values, dtype=np.float64)
+        if array.ndim == 1:
+            array = array[:, None]
+        if array.ndim != 2 or array.shape[0] < 1 or array.shape[1] < 1 or not np.isfinite(array).all():
+            raise ValueError(f"scores of {name!r} must be a finite (runs, tasks) array, got shape {np.shape(values)}")
+        checked[name] = array
+    return checked
+
+
+def interval_estimates(scores: Mapping[str, np.ndarray], reps: int = DEFAULT_REPS, seed: int = 0,
+                       confidence: float = 0.95) -> dict[str, tuple[float, float, float]]:
+    """``{method: (IQM, low, high)}``: the interquartile mean over every run and task, and its
+    stratified-bootstrap ``confidence`` interval (percentile method, runs resampled per task)."""
+    library, metrics = _rliable()
+    checked = _check(scores)
+    estimates, intervals = library.get_interval_estimates(
+        checked, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+        confidence_interval_size=confidence, random_state=np.random.RandomState(seed))
+    return {name: (float(estimates[name][0]), float(intervals[name][0, 0]), float(intervals[name][1, 0]))
+            for name in checked}
+
+
+def probabilities_of_improvement(scores: Mapping[str, np.ndarray], pairs: tuple[tuple[str, str, str], ...] = PAPER_COMPARISONS,
+                                 reps: int = DEFAULT_REPS, seed: int = 0) -> dict[str, tuple[float, float, float]]:
+    """``{label: (P(X > Y), low, high)}`` for each ``(X, Y, label)`` whose methods both have scores:
+    the chance that a run of X beats a run of Y on a task (ties count half), with a bootstrap interval."""
+    library, metrics = _rliable()
+    checked = _check(scores)
+    results = {}
+    for better, other, label in pairs:
+        if better not in checked or other not in checked:
+            continue
+        pair = {label: (checked[better], checked[other])}
+        estimate, interval = library.get_interval_estimates(
+            pair, metrics.probability_of_improvement, reps=reps, random_state=np.random.RandomState(seed))
+        bounds = np.asarray(interval[label]).reshape(-1)
+        results[label] = (float(estimate[label]), float(bounds[0]), float(bounds[1]))
+    return results
+
+
+def mean_curve_band(curves: list[tuple[np.ndarray, np.ndarray]], grid: np.ndarray, reps: int = DEFAULT_REPS,
+                    seed: int = 0, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean over runs of curves ``(steps, values)`` read on ``grid`` (each run's last value
+    carried forward, NaN before its first point), with a bootstrap ``confidence`` band over runs.
+
+    :return: ``(mean, low, high)``, each shaped like ``grid``.
+    """
+    if not curves:
+        raise ValueError("mean_curve_band needs at least one curve")
+    table = np.full((len(curves), len(grid)), np.nan)
+    for row, (steps, values) in enumerate(curves):
+        if len(steps):
+            index = np.searchsorted(steps, grid, side="right") - 1
+            table[row] = np.where(index >= 0, np.asarray(values)[np.clip(index, 0, None)], np.nan)
+    rng = np.random.default_rng(seed)
+    picks = rng.integers(len(curves), size=(reps, len(curves)))
+    with warnings.catch_warnings():  # all-NaN columns (no run reached a step yet) stay NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(table, axis=0)
+        resampled = np.nanmean(table[picks], axis=1)  # (reps, grid)
+        tail = (1 - confidence) / 2 * 100
+        low, high = np.nanpercentile(resampled, [tail, 100 - tail], axis=0)
+    return mean, low, high
+
+
+def format_interval(estimate: tuple[float, float, float], percent: bool = True) -> str:
+    """``83.5 % [79.0, 88.1]`` (or plain numbers)."""
+    value, low, high = estimate
+    if percent:
+        return f"{100 * value:.1f} % [{100 * low:.1f}, {100 * high:.1f}]"
+    return f"{value:.3f} [{low:.3f}, {high:.3f}]"
