@@ -18,11 +18,12 @@ ENV_IDS: dict[str, dict[str, Any]] = {
 }
 
 
-def make_push_grasp_env(reward: str = "piecewise", **kwargs: Any) -> gym.Env:
+def make_push_grasp_env(reward: str = "piecewise", reward_kwargs: dict[str, Any] | None = None, **kwargs: Any) -> gym.Env:
     """A :class:`PushGraspEnv` with a reward wrapper.
 
     :param reward: ``"piecewise"`` (the paper's), ``"change"`` (the traditional single reward) or
         ``"task"`` (the env's own: 1 per successful grasp).
+    :param reward_kwargs: keyword arguments of the reward wrapper (``bands`` of ``PiecewiseReward``, ...).
     :param kwargs: :class:`PushGraspEnv` keyword arguments.
     """
     from sb3_pushgrasp.envs.push_grasp_env import PushGraspEnv  # PyBullet loads with the first env
@@ -30,11 +31,13 @@ def make_push_grasp_env(reward: str = "piecewise", **kwargs: Any) -> gym.Env:
 
     if reward not in REWARDS:
         raise ValueError(f"unknown reward {reward!r}; allowed: {', '.join(REWARDS)}")
+    if reward_kwargs and reward == "task":
+        raise ValueError(f"reward 'task' takes no reward_kwargs, got {sorted(reward_kwargs)}")
     env: gym.Env = PushGraspEnv(**kwargs)
     if reward == "piecewise":
-        env = PiecewiseReward(env)
+        env = PiecewiseReward(env, **(reward_kwargs or {}))
     elif reward == "change":
-        env = ChangeReward(env)
+        env = ChangeReward(env, **(reward_kwargs or {}))
     return env
 
 

@@ -47,9 +47,12 @@ class PushGraspPolicy(DQNPolicy):
         **unused: Any,
     ) -> None:
         if unused:
+            hint = ("; PushGraspPolicy has no MLP head for net_arch to shape (RL-Zoo's dqn sampler sets it): search "
+                    "with 'sb3-pushgrasp zoo --algo dqn|pushgrasp_dqn ... -optimize', whose sampler keeps the "
+                    "configured network") if "net_arch" in unused else ""
             raise ValueError(f"unknown PushGraspPolicy arguments {sorted(unused)}; allowed: num_rotations, backbone, "
                              "pretrained, input_zoom, rotation_chunk, precision, channels_last, optimizer_class, "
-                             "optimizer_kwargs")
+                             f"optimizer_kwargs{hint}")
         check_spaces(observation_space, action_space, num_rotations)
         self.q_net_kwargs = dict(num_rotations=num_rotations, backbone=backbone, pretrained=pretrained,
                                  input_zoom=input_zoom, rotation_chunk=rotation_chunk, precision=precision,
