@@ -98,6 +98,19 @@ def _ablation(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.sweep import format_sweep, sweep
+
+    try:
+        summary = sweep(args.methods, args.seeds, args.log_dir, args.timesteps, args.profile, args.config, args.episodes,
+                        args.scenarios, args.cpus_per_run, args.num_cpus, args.address, args.progress_seconds)
+    except KeyboardInterrupt:
+        return 130
+    print(format_sweep(summary))
+    print(f"wrote {os.path.join(args.log_dir, 'sweep.md')}, sweep.json and sweep.png")
+    return 1 if summary["failed"] else 0
+
+
 def _plot(args: argparse.Namespace) -> int:
     from sb3_pushgrasp.experiments.plot import plot_runs
 
@@ -138,6 +151,7 @@ def _model_path(model: str | None) -> str:
     return shipped_model()
 
 
+PAPER_METHODS = ("PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0")
 DESCRIPTIONS = {
     "train": "Train PushGraspDQN with the config entry of the env id (default "
              "zoo_configs/pushgrasp_dqn_<profile>.yml): progress lines, metrics (actions.csv), checkpoints "
@@ -155,7 +169,14 @@ DESCRIPTIONS = {
                 "method's final rolling success and first step at 80 %) and ablation.png. A finished run of the same "
                 "env, profile and budget is reused and a checkpointed one resumed, so methods can train in separate "
                 "processes and one last call gathers them.",
-    "plot": "Rolling grasp success (last --window attempts) versus training step, one line per run folder.",
+    "plot": "Rolling grasp success (last --window attempts) versus training step. Runs of one env id (from their "
+            "run.json) are drawn as the mean over seeds with a shaded 95 % bootstrap band, one colour per method.",
+    "sweep": "Methods x seeds as Ray tasks, each the code path of 'train' into <log-dir>/<env id>/seed_<s>, then "
+             "evaluated on each scene family. Finished runs are reused, checkpointed ones resumed; a failed run is "
+             "reported while the others go on (exit status 1); Ctrl-C leaves every run resumable. Writes sweep.md "
+             "(per method: grasp success, completion and action efficiency as IQM [95 % CI] over seeds and families; "
+             "the probability of improvement for the paper's three comparisons), sweep.json and sweep.png. Needs "
+             "the sweep extra (Ray, rliable).",
     "visualize": "One scene seen from above: colour heightmap, height map, push and grasp Q maps (max over "
                  "rotations), with the chosen action drawn as it is executed.",
     "record": "An MP4 of the greedy policy clearing one scene: the arm seen obliquely every 0.1 s of simulated "
@@ -239,6 +260,26 @@ def build_parser() -> argparse.ArgumentParser:
     ablation.add_argument("--methods", nargs="+", metavar="ENV_ID",
                           help="env ids to run (default: all four); finished runs in --log-dir are reused")
     ablation.set_defaults(handler=_ablation)
+
+    sweep = command("sweep", "methods x seeds on Ray, evaluated per scene family, IQM [95 % CI] over seeds")
+    sweep.add_argument("--methods", nargs="+", metavar="ENV_ID", default=list(PAPER_METHODS),
+                       help="env ids (default: the four methods of Fig. 5)")
+    sweep.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2], help="seeds of each method (default: 0 1 2)")
+    sweep.add_argument("--timesteps", type=int, help="actions per run (default: the config's)")
+    sweep.add_argument("--profile", default="auto", choices=["paper", "fast", "auto"],
+                       help="auto: paper on CUDA, fast on CPU (default: auto)")
+    sweep.add_argument("--config", help="RL-Zoo style YAML (default: zoo_configs/pushgrasp_dqn_<profile>.yml)")
+    sweep.add_argument("--log-dir", default=os.path.join("runs", "sweep"),
+                       help="runs go to <log-dir>/<env id>/seed_<s> (default: runs/sweep)")
+    sweep.add_argument("--episodes", type=int, default=50, help="evaluation episodes per run and family (default: 50)")
+    sweep.add_argument("--scenarios", nargs="+", default=["random"],
+                       help="scene families to evaluate on, e.g. random covering gathering challenging (default: random)")
+    sweep.add_argument("--cpus-per-run", type=int, default=1, help="cores (and torch threads) per run (default: 1)")
+    sweep.add_argument("--num-cpus", type=int, help="cores of the local Ray (default: all of this machine's)")
+    sweep.add_argument("--address", help="join a Ray cluster: auto or ray://host:port (default: start a local Ray)")
+    sweep.add_argument("--progress-seconds", type=float, default=30.0,
+                       help="seconds between progress lines per run (default: 30)")
+    sweep.set_defaults(handler=_sweep)
 
     plot = command("plot", "training curves from run folders -> PNG")
     plot.add_argument("log_dirs", nargs="+", help="run folders holding actions.csv")

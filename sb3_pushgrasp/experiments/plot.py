@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import os
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -35,25 +36,57 @@ def grasp_curve(rows: list[dict[str, str]], window: int = 200) -> tuple[np.ndarr
 
 def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: Sequence[str] | None = None,
               title: str = "Grasp success during training") -> str:
-    """One PNG with each run's rolling grasp success versus training step (action)."""
+    """One PNG of rolling grasp success versus training step (action). Runs that share a label
+    (the seeds of one method; by default the env id in each run's ``run.json``, else the folder
+    name) are drawn as their mean with a shaded 95 % bootstrap band over runs, one colour per label."""
     from sb3_pushgrasp.experiments.figures import pyplot
 
     plt = pyplot()
-    figure, axis = plt.subplots(figsize=(7, 4), dpi=100)
+    groups: dict[str, list[str]] = {}
     for index, log_dir in enumerate(log_dirs):
-        steps, rate = grasp_curve(read_actions(log_dir), window)
-        label = labels[index] if labels else os.path.basename(os.path.normpath(log_dir))
-        full = min(window - 1, len(steps))  # before this many attempts the window is not yet full
-        line, = axis.plot(steps[full:], 100 * rate[full:], label=label)
-        axis.plot(steps[:full + 1], 100 * rate[:full + 1], color=line.get_color(), lw=0.8, ls=":")
+        label = labels[index] if labels else _run_label(log_dir)
+        groups.setdefault(label, []).append(log_dir)
+    figure, axis = plt.subplots(figsize=(7, 4), dpi=100)
+    for label, folders in groups.items():
+        curves = [grasp_curve(read_actions(folder), window) for folder in folders]
+        if len(curves) == 1:
+            _single_curve(axis, *curves[0], label, window)
+        else:
+            _band(axis, curves, f"{label} ({len(curves)} seeds)")
     axis.plot([], [], color="0.4", lw=0.8, ls=":", label=f"fewer than {window} attempts so far")
     axis.set_xlabel("training step (actions)")
     axis.set_ylabel(f"grasp success, last {window} attempts (%)")
     axis.set_ylim(0, 100)
     axis.grid(alpha=0.3)
     axis.set_title(title)
-    axis.legend(loc="lower right")
+    axis.legend(loc="lower right", fontsize=8)
     figure.tight_layout()
     figure.savefig(output)
     plt.close(figure)
     return output
+
+
+def _run_label(log_dir: str) -> str:
+    record = os.path.join(log_dir, "run.json")
+    if os.path.isfile(record):
+        import json
+
+        with open(record, encoding="utf-8") as handle:
+            return str(json.load(handle).get("env_id", os.path.basename(os.path.normpath(log_dir))))
+    return os.path.basename(os.path.normpath(log_dir))
+
+
+def _single_curve(axis: Any, steps: np.ndarray, rate: np.ndarray, label: str, window: int) -> None:
+    full = min(window - 1, len(steps))  # before this many attempts the window is not yet full
+    line, = axis.plot(steps[full:], 100 * rate[full:], label=label)
+    axis.plot(steps[:full + 1], 100 * rate[:full + 1], color=line.get_color(), lw=0.8, ls=":")
+
+
+def _band(axis: Any, curves: list[tuple[np.ndarray, np.ndarray]], label: str) -> None:
+    from sb3_pushgrasp.experiments.stats import mean_curve_band
+
+    last = max(int(steps[-1]) for steps, _ in curves if len(steps)) if any(len(s) for s, _ in curves) else 1
+    grid = np.linspace(1, last, min(last, 400))
+    mean, low, high = mean_curve_band(curves, grid)
+    line, = axis.plot(grid, 100 * mean, label=label)
+    axis.fill_between(grid, 100 * low, 100 * high, color=line.get_color(), alpha=0.25, lw=0)

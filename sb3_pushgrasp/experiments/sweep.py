@@ -1,0 +1,216 @@
+"""``sb3-pushgrasp sweep``: methods x seeds on Ray, evaluated per scene family, aggregated over seeds.
+
+Each run is a Ray task that calls :func:`~sb3_pushgrasp.experiments.train.train` (the code path
+of ``sb3-pushgrasp train``) into ``<log_dir>/<env id>/seed_<s>``, then evaluates the model on
+each scene family. A finished run of the same env, profile and budget is reused, a checkpointed
+one resumed; a run that fails is reported with its error while the others go on; Ctrl-C cancels
+the tasks, and every run resumes from its last checkpoint on the next call.
+
+Without ``address`` the sweep starts a local Ray with the machine's cores, one run per
+``cpus_per_run`` cores (each run's torch uses that many threads); ``address="auto"`` or
+``"ray://host:port"`` joins a running cluster. The table gives, per method and metric, the
+interquartile mean over seeds and families with its stratified-bootstrap 95 % interval
+(:mod:`~sb3_pushgrasp.experiments.stats`), and the probability of improvement for the paper's
+three comparisons.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["RunSpec", "format_sweep", "run_one", "sweep"]
+
+METRICS = ("grasp_success", "completion", "action_efficiency")
+MAX_POLLS = 1_000_000  # the driver's wait loop is bounded in polls (at 30 s each: about a year)
+
+
+@dataclass
+class RunSpec:
+    """One run of a sweep: what to train, where, and how to evaluate it."""
+
+    env_id: str
+    seed: int
+    log_dir: str
+    timesteps: int | None
+    profile: str
+    config_path: str | None
+    episodes: int
+    scenarios: tuple[str, ...]
+    threads: int
+    env_overrides: dict[str, Any] = field(default_factory=dict)
+    policy_overrides: dict[str, Any] = field(default_factory=dict)
+    algorithm_overrides: dict[str, Any] = field(default_factory=dict)
+
+
+def run_one(spec: RunSpec) -> dict[str, Any]:
+    """Train (or reuse, or resume) one run and evaluate it on every scene family; runs in a Ray worker."""
+    import torch
+
+    from sb3_pushgrasp.experiments.ablation import reusable_run
+    from sb3_pushgrasp.experiments.config import default_config_path, load_config
+    from sb3_pushgrasp.experiments.evaluate import evaluate
+    from sb3_pushgrasp.experiments.train import latest_checkpoint, resolve_profile, train
+
+    torch.set_num_threads(spec.threads)
+    profile = resolve_profile(spec.profile)
+    config = spec.config_path or str(default_config_path(profile))
+    budget = int(spec.timesteps if spec.timesteps is not None else load_config(config, spec.env_id).n_timesteps)
+    model_path = os.path.join(spec.log_dir, "model.zip")
+    if not reusable_run(spec.log_dir, spec.env_id, profile, budget):
+        trained = train(spec.env_id, config, profile, budget, spec.seed, spec.log_dir,
+                        resume=latest_checkpoint(spec.log_dir) is not None, env_overrides=spec.env_overrides,
+                        policy_overrides=spec.policy_overrides, algorithm_overrides=spec.algorithm_overrides,
+                        progress_seconds=None, verbose=0)
+        if trained.interrupted:
+            raise KeyboardInterrupt(f"{spec.log_dir} was interrupted")
+    evaluations = {}
+    for scenario in spec.scenarios:
+        summary = evaluate(model_path, spec.env_id, scenario, spec.episodes, spec.seed,
+                           os.path.join(spec.log_dir, f"evaluation_{scenario}.json"), spec.env_overrides)
+        evaluations[scenario] = {key: summary[key] for key in (*METRICS, "episodes", "actions_per_episode")}
+    return {"env_id": spec.env_id, "seed": spec.seed, "log_dir": spec.log_dir, "evaluations": evaluations}
+
+
+def _progress(spec: RunSpec, started: float, total: int | None) -> str:
+    """``PushGrasp-v0 seed 1: 420/3000 steps, rolling success 54 %, ETA 31m`` from the run folder."""
+    from sb3_pushgrasp.callbacks.progress import format_duration
+    from sb3_pushgrasp.experiments.plot import grasp_curve, read_actions
+
+    try:
+        rows = read_actions(spec.log_dir)
+    except ValueError:
+        return f"{spec.env_id} seed {spec.seed}: starting"
+    done = int(rows[-1]["step"]) if rows else 0
+    _, rate = grasp_curve(rows, 200)
+    parts = [f"{spec.env_id} seed {spec.seed}: {done}" + (f"/{total}" if total else "") + " steps"]
+    if len(rate):
+        parts.append(f"rolling success {rate[-1]:.0%}")
+    elapsed = time.monotonic() - started
+    if total and 0 < done < total and elapsed > 0:
+        parts.append(f"ETA {format_duration((total - done) * elapsed / done)}")
+    return ", ".join(parts)
+
+
+def _start_ray(address: str | None, num_cpus: int | None) -> Any:
+    try:
+        import ray
+    except ImportError:
+        raise ValueError("sweep needs Ray: pip install 'sb3-pushgrasp[sweep]'") from None
+    if not ray.is_initialized():
+        if address:
+            ray.init(address=address, log_to_driver=False)
+        else:
+            ray.init(num_cpus=num_cpus or os.cpu_count() or 1, include_dashboard=False, log_to_driver=False)
+    return ray
+
+
+def sweep(methods: Sequence[str], seeds: Sequence[int], log_dir: str = os.path.join("runs", "sweep"),
+          timesteps: int | None = None, profile: str = "auto", config_path: str | None = None, episodes: int = 50,
+          scenarios: Sequence[str] = ("random",), cpus_per_run: int = 1, num_cpus: int | None = None,
+          address: str | None = None, progress_seconds: float = 30.0, env_overrides: dict[str, Any] | None = None,
+          policy_overrides: dict[str, Any] | None = None, algorithm_overrides: dict[str, Any] | None = None,
+          reps: int = 2000) -> dict[str, Any]:
+    """Run the grid on Ray, write ``sweep.json``, ``sweep.md`` and ``sweep.png`` into ``log_dir``.
+
+    :return: ``{"runs": [...], "failed": [...], "table": {...}, "improvement": {...}}``.
+    """
+    if not methods or not seeds:
+        raise ValueError("sweep needs at least one method and one seed")
+    if episodes < 1 or cpus_per_run < 1:
+        raise ValueError(f"episodes and cpus_per_run must be >= 1, got {episodes} and {cpus_per_run}")
+    specs = [RunSpec(env_id, int(seed), os.path.join(log_dir, env_id, f"seed_{seed}"), timesteps, profile, config_path,
+                     episodes, tuple(scenarios), cpus_per_run, dict(env_overrides or {}), dict(policy_overrides or {}),
+                     dict(algorithm_overrides or {})) for env_id in methods for seed in seeds]
+    ray = _start_ray(address, num_cpus)
+    task = ray.remote(num_cpus=cpus_per_run, max_retries=0)(run_one)
+    pending = {task.remote(spec): spec for spec in specs}
+    started, results, failed = time.monotonic(), [], []
+    print(f"sweep: {len(specs)} runs ({len(methods)} methods x {len(seeds)} seeds), {cpus_per_run} core(s) each, "
+          f"Ray {ray.cluster_resources().get('CPU', 0):.0f} CPU(s)", flush=True)
+    try:
+        for _ in range(MAX_POLLS):
+            if not pending:
+                break
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=progress_seconds)
+            for reference in ready:
+                spec = pending.pop(reference)
+                try:
+                    results.append(ray.get(reference))
+                    print(f"done: {spec.env_id} seed {spec.seed}", flush=True)
+                except Exception as error:  # the run's own exception, wrapped by Ray
+                    cause = getattr(error, "cause", None) or error
+                    failed.append({"env_id": spec.env_id, "seed": spec.seed, "log_dir": spec.log_dir,
+                                   "error": f"{type(cause).__name__}: {cause}"})
+                    print(f"FAILED: {spec.env_id} seed {spec.seed}: {type(cause).__name__}: {cause}", flush=True)
+            if not ready:
+                for spec in pending.values():
+                    print(_progress(spec, started, timesteps), flush=True)
+    except KeyboardInterrupt:
+        for reference in pending:
+            ray.cancel(reference, force=True)
+        print("sweep interrupted: every run resumes from its last checkpoint on the next call", flush=True)
+        raise
+    summary = _aggregate(results, reps)
+    summary["failed"] = failed
+    _write(log_dir, summary, [r["log_dir"] for r in results], [r["env_id"] for r in results])
+    return summary
+
+
+def _aggregate(results: list[dict[str, Any]], reps: int) -> dict[str, Any]:
+    """Per method and metric: IQM [95 % CI] over runs x families; probabilities of improvement."""
+    from sb3_pushgrasp.experiments.stats import interval_estimates, probabilities_of_improvement
+
+    by_method: dict[str, list[dict[str, Any]]] = {}
+    for result in results:
+        by_method.setdefault(result["env_id"], []).append(result)
+    table: dict[str, dict[str, Any]] = {}
+    scores: dict[str, dict[str, np.ndarray]] = {metric: {} for metric in METRICS}
+    for method, runs in by_method.items():
+        families = sorted(runs[0]["evaluations"])
+        for metric in METRICS:
+            scores[metric][method] = np.array([[run["evaluations"][f][metric] for f in families] for run in runs])
+        table[method] = {"seeds": sorted(run["seed"] for run in runs), "families": families,
+                         "episodes_per_family": runs[0]["evaluations"][families[0]]["episodes"]}
+    for metric in METRICS:
+        if scores[metric]:
+            for method, estimate in interval_estimates(scores[metric], reps=reps).items():
+                table[method][metric] = estimate
+    improvement = probabilities_of_improvement(scores["grasp_success"], reps=reps) if scores["grasp_success"] else {}
+    return {"runs": results, "table": table, "improvement": improvement}
+
+
+def format_sweep(summary: dict[str, Any]) -> str:
+    """Markdown: a row per method (IQM [95 % CI] over seeds and families), then the comparisons."""
+    from sb3_pushgrasp.experiments.stats import format_interval
+
+    lines = ["| method | seeds | families (episodes each) | grasp success | completion | action efficiency |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for method, row in summary["table"].items():
+        lines.append(f"| {method} | {len(row['seeds'])} | {', '.join(row['families'])} ({row['episodes_per_family']}) | "
+                     + " | ".join(format_interval(row[m]) for m in METRICS) + " |")
+    if summary["improvement"]:
+        lines += ["", "| comparison (grasp success) | probability of improvement [95 % CI] |", "| --- | --- |"]
+        lines += [f"| {label} | {format_interval(value, percent=False)} |" for label, value in summary["improvement"].items()]
+    for failure in summary.get("failed", []):
+        lines.append(f"\nFAILED {failure['env_id']} seed {failure['seed']}: {failure['error']}")
+    return "\n".join(lines)
+
+
+def _write(log_dir: str, summary: dict[str, Any], run_dirs: list[str], labels: list[str]) -> None:
+    from sb3_pushgrasp.experiments.plot import plot_runs
+
+    os.makedirs(log_dir, exist_ok=True)
+    with open(os.path.join(log_dir, "sweep.json"), "w", encoding="utf-8") as handle:
+        json.dump({**summary, "runs": [{**r} for r in summary["runs"]]}, handle, indent=2, default=str)
+    with open(os.path.join(log_dir, "sweep.md"), "w", encoding="utf-8") as handle:
+        handle.write(format_sweep(summary) + "\n")
+    if run_dirs:
+        plot_runs(run_dirs, os.path.join(log_dir, "sweep.png"), labels=labels,
+                  title="Grasp success during training: mean over seeds, 95 % bootstrap band")

@@ -1,0 +1,44 @@
+"""sb3-pushgrasp sweep on a local Ray at test sizes: run folders, a resumed run, a failing run
+reported while the others finish, the table over seeds."""
+
+from __future__ import annotations
+
+import json
+
+import yaml
+
+from sb3_pushgrasp.experiments.cli import main
+from test_toolkit import TINY_ENTRY, read_csv
+
+
+def test_sweep_two_methods_two_seeds_on_local_ray(tmp_path, capsys):
+    config = tmp_path / "tiny.yml"
+    entry = {**TINY_ENTRY, "n_timesteps": 6, "env_kwargs": {**TINY_ENTRY["env_kwargs"], "max_steps": 3}}
+    config.write_text(yaml.safe_dump({"PushGrasp-v0": entry, "GraspOnly-v0": entry}))
+    runs = tmp_path / "sweep"
+    # A killed run of GraspOnly seed 1: checkpointed at step 4, no model.zip. The sweep resumes it.
+    interrupted = tmp_path / "interrupted.yml"
+    interrupted.write_text(yaml.safe_dump({"GraspOnly-v0": {**entry, "callback": "interrupt.InterruptAtFifthStep"}}))
+    killed = runs / "GraspOnly-v0" / "seed_1"
+    assert main(["train", "--env", "GraspOnly-v0", "--config", str(interrupted), "--log-dir", str(killed),
+                 "--seed", "1", "--timesteps", "6"]) == 130
+    capsys.readouterr()
+    argv = ["sweep", "--methods", "PushGrasp-v0", "GraspOnly-v0", "PushGraspSingleView-v0", "--seeds", "0", "1",
+            "--config", str(config), "--log-dir", str(runs), "--episodes", "2", "--num-cpus", "2", "--progress-seconds", "5"]
+    assert main(argv) == 1  # the single-view method has no entry in the config: its runs fail
+    out = capsys.readouterr().out
+    for method in ("PushGrasp-v0", "GraspOnly-v0"):
+        for seed in (0, 1):
+            folder = runs / method / f"seed_{seed}"
+            assert (folder / "model.zip").exists() and (folder / "evaluation_random.json").exists()
+            assert [int(r["step"]) for r in read_csv(folder / "actions.csv")] == list(range(1, 7))
+    assert "FAILED: PushGraspSingleView-v0 seed 0: ValueError" in out
+    summary = json.loads((runs / "sweep.json").read_text())
+    assert set(summary["table"]) == {"PushGrasp-v0", "GraspOnly-v0"} and len(summary["failed"]) == 2
+    row = summary["table"]["PushGrasp-v0"]
+    assert row["seeds"] == [0, 1] and row["episodes_per_family"] == 2
+    value, low, high = row["grasp_success"]
+    assert 0.0 <= low <= value <= high <= 1.0
+    assert "push + grasp > grasp only" in summary["improvement"]
+    assert "| PushGrasp-v0 | 2 | random (2) |" in (runs / "sweep.md").read_text()
+    assert (runs / "sweep.png").exists()
