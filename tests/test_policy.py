@@ -124,15 +124,31 @@ def test_save_load_round_trip(tmp_path, algorithm):
         torch.testing.assert_close(alone.q_net(obs), model.q_net(obs))
 
 
-@pytest.fixture(scope="module")
-def trained_model() -> PushGraspDQN:
-    """PushGraspDQN after 300 steps on the block task (fp32, Adam lr 1e-3)."""
-    env = BlockGraspEnv(SIZE, ROTATIONS)
-    model = PushGraspDQN(
-        "PushGraspPolicy", env, seed=0, learning_starts=40, batch_size=8, buffer_size=1000, learning_rate=1e-3,
-        exploration_fraction=0.5, exploration_initial_eps=1.0, exploration_final_eps=0.1, target_update_interval=20,
+def block_learner(seed: int, buffer_size: int, exploration_fraction: float, final_eps: float) -> PushGraspDQN:
+    """PushGraspDQN for the block task (fp32, Adam lr 1e-3), untrained."""
+    return PushGraspDQN(
+        "PushGraspPolicy", BlockGraspEnv(SIZE, ROTATIONS), seed=seed, learning_starts=40, batch_size=8,
+        buffer_size=buffer_size, learning_rate=1e-3, exploration_fraction=exploration_fraction,
+        exploration_initial_eps=1.0, exploration_final_eps=final_eps, target_update_interval=20,
         policy_kwargs={**TINY_POLICY, "optimizer_class": torch.optim.Adam, "optimizer_kwargs": {}},
     )
+
+
+def greedy_block_successes(model: PushGraspDQN, episodes: int, first_seed: int) -> int:
+    """Successful greedy grasps on ``episodes`` fresh block episodes."""
+    test_env = BlockGraspEnv(SIZE, ROTATIONS)
+    successes = 0
+    for episode in range(episodes):
+        obs, _ = test_env.reset(seed=first_seed + episode)
+        action, _ = model.predict(obs, deterministic=True)
+        successes += int(test_env.step(int(action))[4]["grasp_success"] is True)
+    return successes
+
+
+@pytest.fixture(scope="module")
+def trained_model() -> PushGraspDQN:
+    """PushGraspDQN after 300 steps on the block task."""
+    model = block_learner(seed=0, buffer_size=1000, exploration_fraction=0.5, final_eps=0.1)
     model.learn(300)
     model.policy.set_training_mode(False)
     return model
@@ -141,12 +157,7 @@ def trained_model() -> PushGraspDQN:
 def test_learns_to_grasp_the_block(trained_model):
     """The whole loop learns: > 80 % greedy success on fresh episodes after a few hundred steps
     (the untrained network: 0 of 50)."""
-    test_env = BlockGraspEnv(SIZE, ROTATIONS)
-    successes = 0
-    for episode in range(50):
-        obs, _ = test_env.reset(seed=10_000 + episode)
-        action, _ = trained_model.predict(obs, deterministic=True)
-        successes += int(test_env.step(int(action))[4]["grasp_success"] is True)
+    successes = greedy_block_successes(trained_model, 50, 10_000)
     print(f"greedy grasp success after 300 steps: {successes}/50")
     assert successes / 50 > 0.8
 
@@ -241,18 +252,8 @@ def test_longer_learning_run_reaches_95_percent_on_the_block_task():
     beside it): 1000 steps, three seeds, each > 95 % greedy success on 100 fresh episodes (all
     three reached 100/100). The default suite keeps the 300-step check above."""
     for seed in range(3):
-        env = BlockGraspEnv(SIZE, ROTATIONS)
-        model = PushGraspDQN(
-            "PushGraspPolicy", env, seed=seed, learning_starts=40, batch_size=8, buffer_size=2000, learning_rate=1e-3,
-            exploration_fraction=0.4, exploration_initial_eps=1.0, exploration_final_eps=0.05, target_update_interval=20,
-            policy_kwargs={**TINY_POLICY, "optimizer_class": torch.optim.Adam, "optimizer_kwargs": {}},
-        )
+        model = block_learner(seed, buffer_size=2000, exploration_fraction=0.4, final_eps=0.05)
         model.learn(1000)
-        test_env = BlockGraspEnv(SIZE, ROTATIONS)
-        successes = 0
-        for episode in range(100):
-            obs, _ = test_env.reset(seed=20_000 + episode)
-            action, _ = model.predict(obs, deterministic=True)
-            successes += int(test_env.step(int(action))[4]["grasp_success"] is True)
+        successes = greedy_block_successes(model, 100, 20_000)
         print(f"seed {seed}: greedy grasp success after 1000 steps: {successes}/100")
         assert successes > 95, (seed, successes)

@@ -39,7 +39,6 @@ from sb3_pushgrasp.experiments.config import TrainConfig, default_config_path, i
 __all__ = ["TrainResult", "latest_checkpoint", "make_env", "prune_replay_buffers", "resolve_profile", "train"]
 
 
-
 @dataclass
 class TrainResult:
     """Where a run left its files and how far it got."""
