@@ -52,3 +52,12 @@ def test_readme_command_reference_is_the_parser():
         for action in sub._actions:
             for flag in action.option_strings:
                 assert flag in block or action.dest == "help", (name, flag)
+
+
+def test_every_command_prints_its_help(capsys):
+    from sb3_pushgrasp.experiments.cli import DESCRIPTIONS
+
+    for name in [n for n in DESCRIPTIONS if n != "zoo"]:  # zoo hands --help to RL-Zoo
+        with pytest.raises(SystemExit) as stopped:
+            main([name, "--help"])
+        assert stopped.value.code == 0 and f"usage: sb3-pushgrasp {name}" in capsys.readouterr().out

@@ -261,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help="env ids to run (default: all four); finished runs in --log-dir are reused")
     ablation.set_defaults(handler=_ablation)
 
-    sweep = command("sweep", "methods x seeds on Ray, evaluated per scene family, IQM [95 % CI] over seeds")
+    sweep = command("sweep", "methods x seeds on Ray, evaluated per scene family, IQM [95%% CI] over seeds")
     sweep.add_argument("--methods", nargs="+", metavar="ENV_ID", default=list(PAPER_METHODS),
                        help="env ids (default: the four methods of Fig. 5)")
     sweep.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2], help="seeds of each method (default: 0 1 2)")
@@ -343,7 +343,7 @@ def markdown_commands(parser: argparse.ArgumentParser | None = None) -> str:
         if rows:
             parts += ["| option | meaning |", "| --- | --- |"]
             for action in rows:
-                meaning = _markdown_text(action.help or "").replace("|", "\\|")
+                meaning = _markdown_text((action.help or "").replace("%%", "%")).replace("|", "\\|")
                 parts.append(f"| `{_option_name(action).replace('|', chr(92) + '|')}` | {meaning} |")
             parts.append("")
     return "\n".join(parts).rstrip() + "\n"
