@@ -25,6 +25,13 @@ PAPER_COMPARISONS = (
 DEFAULT_REPS = 2000  # bootstrap resamples: 95 % bounds stable to about 0.01 on scores in [0, 1]
 
 
+def _bootstrap(library: Any, scores: Any, func: Any, **kwargs: Any) -> tuple[Any, Any]:
+    """rliable's ``get_interval_estimates``, without arch's notice that ``random_state`` is deprecated."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="random_state is deprecated", category=FutureWarning)
+        return library.get_interval_estimates(scores, func, **kwargs)
+
+
 def _rliable() -> tuple[Any, Any]:
     try:
         from rliable import library, metrics
@@ -51,8 +58,8 @@ def interval_estimates(scores: Mapping[str, np.ndarray], reps: int = DEFAULT_REP
     stratified-bootstrap ``confidence`` interval (percentile method, runs resampled per task)."""
     library, metrics = _rliable()
     checked = _check(scores)
-    estimates, intervals = library.get_interval_estimates(
-        checked, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+    estimates, intervals = _bootstrap(
+        library, checked, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
         confidence_interval_size=confidence, random_state=np.random.RandomState(seed))
     return {name: (float(estimates[name][0]), float(intervals[name][0, 0]), float(intervals[name][1, 0]))
             for name in checked}
@@ -69,8 +76,8 @@ def probabilities_of_improvement(scores: Mapping[str, np.ndarray], pairs: tuple[
         if better not in checked or other not in checked:
             continue
         pair = {label: (checked[better], checked[other])}
-        estimate, interval = library.get_interval_estimates(
-            pair, metrics.probability_of_improvement, reps=reps, random_state=np.random.RandomState(seed))
+        estimate, interval = _bootstrap(library, pair, metrics.probability_of_improvement, reps=reps,
+                                        random_state=np.random.RandomState(seed))
         bounds = np.asarray(interval[label]).reshape(-1)
         results[label] = (float(estimate[label]), float(bounds[0]), float(bounds[1]))
     return results
