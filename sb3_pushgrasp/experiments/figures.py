@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
+from sb3_pushgrasp.experiments.topdown import FINGER_OPENING
 from sb3_pushgrasp.vision.heightmap import WorkspaceBounds
 
 __all__ = ["draw_world_action", "figure_to_rgb", "pyplot", "top_down_map"]
 
-FINGER_OPENING = 0.085  # metres between the open fingertips of the Franka Hand
 ACTION_COLOR = "#ff2020"
 
 

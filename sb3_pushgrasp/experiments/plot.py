@@ -67,13 +67,11 @@ def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: S
 
 
 def _run_label(log_dir: str) -> str:
-    record = os.path.join(log_dir, "run.json")
-    if os.path.isfile(record):
-        import json
+    """The env id in the run folder's ``run.json``, else the folder's name."""
+    from sb3_pushgrasp.experiments.train import read_run_file
 
-        with open(record, encoding="utf-8") as handle:
-            return str(json.load(handle).get("env_id", os.path.basename(os.path.normpath(log_dir))))
-    return os.path.basename(os.path.normpath(log_dir))
+    record = read_run_file(os.path.join(log_dir, "model.zip")) or {}
+    return str(record.get("env_id", os.path.basename(os.path.normpath(log_dir))))
 
 
 def _single_curve(axis: Any, steps: np.ndarray, rate: np.ndarray, label: str, window: int) -> None:
