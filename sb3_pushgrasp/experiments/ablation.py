@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["METHODS", "ablation", "format_ablation", "learning_speed", "reusable_run"]
+__all__ = ["METHODS", "ablation", "format_ablation", "learning_speed", "reusable_run", "train_or_reuse"]
 
 THRESHOLD = 0.8  # the rolling grasp success whose first crossing measures how fast a method learns
 WINDOW = 200  # grasp attempts in the rolling success
@@ -51,6 +51,26 @@ def learning_speed(run_dir: str, threshold: float = THRESHOLD, window: int = WIN
             "steps_to_threshold": int(steps[crossed[0]]) if len(crossed) else None}
 
 
+def train_or_reuse(env_id: str, config_path: str, profile: str, budget: int, seed: int, run_dir: str,
+                   env_overrides: dict[str, Any] | None = None, policy_overrides: dict[str, Any] | None = None,
+                   algorithm_overrides: dict[str, Any] | None = None, progress_seconds: float | None = 30.0,
+                   verbose: int = 0) -> str:
+    """The ``model.zip`` of ``run_dir``: reused when finished for this env, profile and budget,
+    else trained, resuming from the newest checkpoint if there is one. An interrupted run raises
+    ``KeyboardInterrupt`` (its checkpoint is saved)."""
+    from sb3_pushgrasp.experiments.train import latest_checkpoint, train
+
+    if reusable_run(run_dir, env_id, profile, budget):
+        print(f"{env_id}: reusing the finished run in {run_dir}")
+        return os.path.join(run_dir, "model.zip")
+    trained = train(env_id, config_path, profile, budget, seed, run_dir, resume=latest_checkpoint(run_dir) is not None,
+                    env_overrides=env_overrides, policy_overrides=policy_overrides,
+                    algorithm_overrides=algorithm_overrides, progress_seconds=progress_seconds, verbose=verbose)
+    if trained.interrupted:
+        raise KeyboardInterrupt(f"{run_dir} was interrupted")
+    return trained.model_path
+
+
 def ablation(log_dir: str = os.path.join("runs", "ablation"), timesteps: int | None = None, profile: str = "auto",
              seed: int = 0, episodes: int = 30, config_path: str | None = None,
              env_overrides: dict[str, Any] | None = None, policy_overrides: dict[str, Any] | None = None,
@@ -63,7 +83,7 @@ def ablation(log_dir: str = os.path.join("runs", "ablation"), timesteps: int | N
     from sb3_pushgrasp.experiments.config import default_config_path, load_config
     from sb3_pushgrasp.experiments.evaluate import evaluate
     from sb3_pushgrasp.experiments.plot import plot_runs
-    from sb3_pushgrasp.experiments.train import latest_checkpoint, resolve_profile, train
+    from sb3_pushgrasp.experiments.train import resolve_profile
 
     chosen = list(METHODS) if methods is None else list(methods)
     unknown = [env_id for env_id in chosen if env_id not in METHODS]
@@ -75,16 +95,8 @@ def ablation(log_dir: str = os.path.join("runs", "ablation"), timesteps: int | N
     for env_id in chosen:
         run_dir = os.path.join(log_dir, env_id)
         budget = int(timesteps if timesteps is not None else load_config(path, env_id).n_timesteps)
-        model_path = os.path.join(run_dir, "model.zip")
-        if reusable_run(run_dir, env_id, profile, budget):
-            print(f"{env_id}: reusing the finished run in {run_dir}")
-        else:
-            trained = train(env_id, path, profile, budget, seed, run_dir, resume=latest_checkpoint(run_dir) is not None,
-                            env_overrides=env_overrides, policy_overrides=policy_overrides,
-                            algorithm_overrides=algorithm_overrides, verbose=verbose)
-            if trained.interrupted:
-                raise KeyboardInterrupt
-            model_path = trained.model_path
+        model_path = train_or_reuse(env_id, path, profile, budget, seed, run_dir, env_overrides, policy_overrides,
+                                    algorithm_overrides, verbose=verbose)
         print(f"{env_id}: evaluating on {episodes} episodes", flush=True)
         summary = evaluate(model_path, env_id, episodes=episodes, seed=seed, env_overrides=env_overrides,
                            output=os.path.join(run_dir, "evaluation.json"), progress=True)

@@ -53,23 +53,17 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     """Train (or reuse, or resume) one run and evaluate it on every scene family; runs in a Ray worker."""
     import torch
 
-    from sb3_pushgrasp.experiments.ablation import reusable_run
+    from sb3_pushgrasp.experiments.ablation import train_or_reuse
     from sb3_pushgrasp.experiments.config import default_config_path, load_config
     from sb3_pushgrasp.experiments.evaluate import evaluate
-    from sb3_pushgrasp.experiments.train import latest_checkpoint, resolve_profile, train
+    from sb3_pushgrasp.experiments.train import resolve_profile
 
     torch.set_num_threads(spec.threads)
     profile = resolve_profile(spec.profile)
     config = spec.config_path or str(default_config_path(profile))
     budget = int(spec.timesteps if spec.timesteps is not None else load_config(config, spec.env_id).n_timesteps)
-    model_path = os.path.join(spec.log_dir, "model.zip")
-    if not reusable_run(spec.log_dir, spec.env_id, profile, budget):
-        trained = train(spec.env_id, config, profile, budget, spec.seed, spec.log_dir,
-                        resume=latest_checkpoint(spec.log_dir) is not None, env_overrides=spec.env_overrides,
-                        policy_overrides=spec.policy_overrides, algorithm_overrides=spec.algorithm_overrides,
-                        progress_seconds=None, verbose=0)
-        if trained.interrupted:
-            raise KeyboardInterrupt(f"{spec.log_dir} was interrupted")
+    model_path = train_or_reuse(spec.env_id, config, profile, budget, spec.seed, spec.log_dir, spec.env_overrides,
+                                spec.policy_overrides, spec.algorithm_overrides, progress_seconds=None)
     evaluations = {}
     for scenario in spec.scenarios:
         summary = evaluate(model_path, spec.env_id, scenario, spec.episodes, spec.seed,
@@ -159,7 +153,7 @@ def sweep(methods: Sequence[str], seeds: Sequence[int], log_dir: str = os.path.j
         raise
     summary = _aggregate(results, reps)
     summary["failed"] = failed
-    _write(log_dir, summary, [r["log_dir"] for r in results], [r["env_id"] for r in results])
+    _write(log_dir, summary)
     return summary
 
 
@@ -203,14 +197,15 @@ def format_sweep(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _write(log_dir: str, summary: dict[str, Any], run_dirs: list[str], labels: list[str]) -> None:
+def _write(log_dir: str, summary: dict[str, Any]) -> None:
     from sb3_pushgrasp.experiments.plot import plot_runs
 
     os.makedirs(log_dir, exist_ok=True)
     with open(os.path.join(log_dir, "sweep.json"), "w", encoding="utf-8") as handle:
-        json.dump({**summary, "runs": [{**r} for r in summary["runs"]]}, handle, indent=2, default=str)
+        json.dump(summary, handle, indent=2, default=str)
     with open(os.path.join(log_dir, "sweep.md"), "w", encoding="utf-8") as handle:
         handle.write(format_sweep(summary) + "\n")
-    if run_dirs:
-        plot_runs(run_dirs, os.path.join(log_dir, "sweep.png"), labels=labels,
+    if summary["runs"]:
+        plot_runs([r["log_dir"] for r in summary["runs"]], os.path.join(log_dir, "sweep.png"),
+                  labels=[r["env_id"] for r in summary["runs"]],
                   title="Grasp success during training: mean over seeds, 95 % bootstrap band")
