@@ -54,6 +54,7 @@ def timed(function: Callable[[], object], repeats: int) -> float:
 def vpg_style(net: PushGraspQNetwork, obs: dict[str, torch.Tensor]) -> torch.Tensor:
     """VPG's loop: one rotation at a time, each trunk called on its own, fp32, NCHW."""
     color, height, before = net._inputs(obs)
+    height = height.expand(-1, 3, -1, -1).contiguous()  # VPG feeds the depth map as 3 channels
     maps = []
     for r in range(net.num_rotations):
         index = torch.tensor([r])
@@ -62,8 +63,8 @@ def vpg_style(net: PushGraspQNetwork, obs: dict[str, torch.Tensor]) -> torch.Ten
         for fcn in net.fcns:
             zoomed_color = torch.nn.functional.interpolate(rotated_color, scale_factor=fcn.input_zoom, mode="nearest")
             zoomed_height = torch.nn.functional.interpolate(rotated_height, scale_factor=fcn.input_zoom, mode="nearest")
-            color_features = fcn.color_trunk(zoomed_color)
-            height_features = fcn.height_trunk(zoomed_height)
+            color_features = fcn.color_trunk.features(zoomed_color)
+            height_features = fcn.height_trunk.features(zoomed_height)
             q = fcn.head(torch.cat([color_features, height_features], dim=1))
             q = torch.nn.functional.interpolate(q, size=color.shape[-2:], mode="bilinear", align_corners=False)
             maps.append(crop_center(unrotate(q, index, net.num_rotations), net.size, before))

@@ -27,8 +27,9 @@ def normalize_color(color: torch.Tensor) -> torch.Tensor:
 
 
 def normalize_height(height: torch.Tensor) -> torch.Tensor:
-    """``(N, 1, H, W)`` heights in metres -> normalised, replicated to 3 channels for ImageNet trunks."""
-    return ((height.float() - HEIGHT_MEAN) / HEIGHT_STD).expand(-1, 3, -1, -1)
+    """``(N, 1, H, W)`` heights in metres -> normalised ``(N, 1, H, W)``; the trunks read one channel
+    as that channel replicated to the 3 an ImageNet trunk expects."""
+    return (height.float() - HEIGHT_MEAN) / HEIGHT_STD
 
 
 class PrimitiveFCN(nn.Module):
@@ -65,11 +66,9 @@ class PrimitiveFCN(nn.Module):
         return max(1, TRUNK_SHAPES[backbone][1] // input_zoom)
 
     def forward(self, color: torch.Tensor, height: torch.Tensor) -> torch.Tensor:
-        """``color`` ``(N, 3, D, D)`` normalised, ``height`` ``(N, 3, D, D)`` normalised -> ``(N, 1, D, D)``."""
+        """``color`` ``(N, 3, D, D)`` normalised, ``height`` ``(N, 1, D, D)`` (or its 3-channel
+        replicate) normalised -> ``(N, 1, D, D)``. The trunks see the inputs zoomed by ``input_zoom``."""
         size = color.shape[-1]
-        if self.input_zoom > 1:
-            color = F.interpolate(color, scale_factor=self.input_zoom, mode="nearest")
-            height = F.interpolate(height, scale_factor=self.input_zoom, mode="nearest")
-        features = torch.cat([self.color_trunk(color), self.height_trunk(height)], dim=1)
+        features = torch.cat([self.color_trunk(color, self.input_zoom), self.height_trunk(height, self.input_zoom)], dim=1)
         q = self.head(features)
         return F.interpolate(q, size=(size, size), mode="bilinear", align_corners=False)

@@ -6,8 +6,9 @@ only requested (primitive, rotation) maps; ``q_values_at`` one rotation per samp
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from contextlib import nullcontext
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -19,6 +20,7 @@ from torch import nn
 
 from sb3_pushgrasp.policies.backbones import BACKBONES
 from sb3_pushgrasp.policies.fcn import PrimitiveFCN, normalize_color, normalize_height
+from sb3_pushgrasp.policies.inference import InferenceCopy
 from sb3_pushgrasp.policies.rotation import crop_center, pad_to_diagonal, rotate, unrotate
 
 __all__ = ["PRECISIONS", "PushGraspQNetwork", "check_spaces"]
@@ -49,6 +51,10 @@ def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, nu
             f"and P in (1, 2): expected {per_primitive} or {2 * per_primitive} actions"
         )
     return int(action_space.n) // per_primitive, size
+
+
+def _forward_in(fcn: nn.Module, dtype: torch.dtype, color: torch.Tensor, height: torch.Tensor) -> torch.Tensor:
+    return fcn(color.to(dtype), height.to(dtype))
 
 
 class PushGraspQNetwork(QNetwork):
@@ -101,29 +107,42 @@ class PushGraspQNetwork(QNetwork):
         self.pad_multiple = PrimitiveFCN.pad_multiple_for(backbone, input_zoom)
         if self.channels_last:
             self.fcns.to(memory_format=torch.channels_last)
+        # Eval-mode inference without gradients runs batch-norm-folded copies (policies/inference.py).
+        working = torch.bfloat16 if precision == "bf16" else torch.float32
+        self._inference_copies = [InferenceCopy(working, self.channels_last) for _ in self.fcns]
 
     # -- inputs ---------------------------------------------------------------------------------
     def _inputs(self, obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor, int]:
-        """Padded, normalised colour ``(B, 3, D, D)`` and height ``(B, 3, D, D)``; the padding offset."""
+        """Padded, normalised colour ``(B, 3, D, D)`` and height ``(B, 1, D, D)``; the padding offset."""
         multiple = self.pad_multiple
         color, before = pad_to_diagonal(obs["color"].float(), multiple)
         height, _ = pad_to_diagonal(obs["height"].float(), multiple)
-        return normalize_color(color), normalize_height(height).contiguous(), before
+        return normalize_color(color), normalize_height(height), before
 
     def _autocast(self) -> Any:
         if self.precision == "bf16":
             return torch.autocast(device_type=self.device.type, dtype=torch.bfloat16)
         return nullcontext()
 
-    def _run(self, primitive: int, color: torch.Tensor, height: torch.Tensor, rotations: torch.Tensor,
-             before: int) -> torch.Tensor:
+    def _fcn_runners(self) -> list[Callable[[torch.Tensor, torch.Tensor], torch.Tensor]]:
+        """Per primitive, ``(color, height) -> maps``: the FCN under autocast where gradients or
+        training mode need it, else its batch-norm-folded inference copy in the working precision."""
+        if self.training or torch.is_grad_enabled():
+            return [partial(self._autocast_forward, fcn) for fcn in self.fcns]
+        return [partial(_forward_in, cache.get(fcn), cache.dtype)
+                for cache, fcn in zip(self._inference_copies, self.fcns, strict=True)]
+
+    def _autocast_forward(self, fcn: nn.Module, color: torch.Tensor, height: torch.Tensor) -> torch.Tensor:
+        with self._autocast():
+            return fcn(color, height)
+
+    def _run(self, fcn: Callable[[torch.Tensor, torch.Tensor], torch.Tensor], color: torch.Tensor, height: torch.Tensor,
+             rotations: torch.Tensor, before: int) -> torch.Tensor:
         """One FCN on rotated inputs ``(N, 3, D, D)``; un-rotated, cropped maps ``(N, S, S)``."""
         if self.channels_last:
             color = color.contiguous(memory_format=torch.channels_last)
             height = height.contiguous(memory_format=torch.channels_last)
-        with self._autocast():
-            maps = self.fcns[primitive](color, height)
-        maps = unrotate(maps.float(), rotations, self.num_rotations)
+        maps = unrotate(fcn(color, height).float(), rotations, self.num_rotations)
         return crop_center(maps, self.size, before)[:, 0]
 
     # -- Q maps ---------------------------------------------------------------------------------
@@ -133,6 +152,7 @@ class PushGraspQNetwork(QNetwork):
         primitives = list(range(self.num_primitives)) if primitives is None else list(primitives)
         rotations = list(range(self.num_rotations)) if rotations is None else list(rotations)
         color, height, before = self._inputs(obs)
+        runners = self._fcn_runners()
         batch = color.shape[0]
         out = color.new_empty((batch, len(primitives), len(rotations), self.size, self.size))
         # Every (sample, rotation) pair, sample-major; each trunk call takes rotation_chunk of them.
@@ -144,7 +164,7 @@ class PushGraspQNetwork(QNetwork):
             rotated_color = rotate(color[sample[part]], angle_index[part], self.num_rotations)
             rotated_height = rotate(height[sample[part]], angle_index[part], self.num_rotations)
             for p_slot, primitive in enumerate(primitives):
-                maps = self._run(primitive, rotated_color, rotated_height, angle_index[part], before)
+                maps = self._run(runners[primitive], rotated_color, rotated_height, angle_index[part], before)
                 out[sample[part], p_slot, slot[part]] = maps
         return out
 
@@ -152,15 +172,15 @@ class PushGraspQNetwork(QNetwork):
         """Per sample b, the map ``(S, S)`` of primitive ``primitives[b]`` at rotation ``rotations[b]``:
         one rotated forward per sample. Returns ``(B, S, S)``."""
         color, height, before = self._inputs(obs)
+        runners = self._fcn_runners()
         rotated_color = rotate(color, rotations, self.num_rotations)
         rotated_height = rotate(height, rotations, self.num_rotations)
         out = color.new_zeros((color.shape[0], self.size, self.size))
         for primitive in range(self.num_primitives):
             chosen = torch.nonzero(primitives == primitive, as_tuple=True)[0]
             if len(chosen):
-                out = out.index_put(
-                    (chosen,), self._run(primitive, rotated_color[chosen], rotated_height[chosen], rotations[chosen], before)
-                )
+                maps = self._run(runners[primitive], rotated_color[chosen], rotated_height[chosen], rotations[chosen], before)
+                out = out.index_put((chosen,), maps)
         return out
 
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:  # type: ignore[override]

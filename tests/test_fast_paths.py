@@ -1,0 +1,124 @@
+"""The speed paths compute what the plain computation does: the zoom folded into the first
+convolution, one-channel heights, and the batch-norm-folded inference copies."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+import torch.nn.functional as F
+from gymnasium import spaces
+from stable_baselines3.common.utils import polyak_update
+from torch import nn
+
+from sb3_pushgrasp.policies.backbones import can_fold_zoom, make_trunk, zoomed_conv2d
+from sb3_pushgrasp.policies.inference import InferenceCopy, fold_batch_norms
+from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
+
+SIZE = 32
+
+
+def _randomize_norms(module: nn.Module) -> None:
+    """Batch-norm statistics and affine parameters away from their identity defaults."""
+    for norm in module.modules():
+        if isinstance(norm, nn.BatchNorm2d):
+            norm.running_mean.normal_(0.0, 0.5)
+            norm.running_var.uniform_(0.5, 2.0)
+            norm.weight.data.normal_(1.0, 0.2)
+            norm.bias.data.normal_(0.0, 0.2)
+
+
+@pytest.mark.parametrize("backbone", ["small", "resnet18", "densenet121"])
+@pytest.mark.parametrize("channels", [3, 1])
+def test_trunk_zoom_fold_equals_upsampling(backbone: str, channels: int) -> None:
+    torch.manual_seed(0)
+    trunk = make_trunk(backbone).double().eval()
+    images = torch.randn(2, channels, 40, 40, dtype=torch.float64)
+    zoomed = F.interpolate(images.expand(-1, 3, -1, -1), scale_factor=2, mode="nearest")
+    assert can_fold_zoom(trunk.features[0], 2)
+    torch.testing.assert_close(trunk(images, 2), trunk.features(zoomed), rtol=1e-10, atol=1e-10)
+
+
+@pytest.mark.parametrize(("kernel", "stride", "padding", "zoom"), [(3, 2, 1, 2), (7, 2, 3, 2), (5, 3, 2, 3), (4, 2, 1, 2)])
+def test_zoomed_conv2d_matches_and_backpropagates(kernel: int, stride: int, padding: int, zoom: int) -> None:
+    torch.manual_seed(1)
+    conv = nn.Conv2d(3, 5, kernel, stride=stride, padding=padding).double()
+    assert can_fold_zoom(conv, zoom)
+    images = torch.randn(2, 3, 9, 11, dtype=torch.float64)
+    folded = zoomed_conv2d(images, conv, zoom)
+    folded.square().sum().backward()
+    folded_grad = conv.weight.grad.clone()
+    conv.weight.grad = None
+    reference = conv(F.interpolate(images, scale_factor=zoom, mode="nearest"))
+    reference.square().sum().backward()
+    torch.testing.assert_close(folded, reference, rtol=1e-10, atol=1e-10)
+    torch.testing.assert_close(folded_grad, conv.weight.grad, rtol=1e-10, atol=1e-10)
+
+
+def test_zoom_fold_is_refused_where_it_would_be_wrong() -> None:
+    assert not can_fold_zoom(nn.Conv2d(3, 4, 3, stride=1, padding=1), 2)  # stride differs from the zoom
+    assert not can_fold_zoom(nn.Conv2d(3, 4, 3, stride=2, padding=1, dilation=2), 2)
+    assert not can_fold_zoom(nn.Conv2d(3, 4, 3, stride=2, padding=0), 2)  # output would not be H x W
+    trunk = make_trunk("small").eval()  # a trunk whose first layer cannot fold still zooms correctly
+    trunk.features[0] = nn.Conv2d(3, 16, 3, stride=1, padding=1, bias=False)
+    images = torch.randn(1, 1, 16, 16)
+    expected = trunk.features(F.interpolate(images.expand(-1, 3, -1, -1), scale_factor=2, mode="nearest"))
+    torch.testing.assert_close(trunk(images, 2), expected)
+
+
+def test_fold_batch_norms_keeps_the_function() -> None:
+    torch.manual_seed(2)
+    trunk = make_trunk("resnet18").double()
+    _randomize_norms(trunk)
+    trunk.eval()
+    images = torch.randn(2, 3, 32, 32, dtype=torch.float64)
+    expected = trunk.features(images)
+    folded = fold_batch_norms(trunk.features)
+    assert not isinstance(folded[1], nn.BatchNorm2d)  # conv1 + bn1 became one convolution
+    torch.testing.assert_close(folded(images), expected, rtol=1e-10, atol=1e-10)
+
+
+def _network(precision: str) -> tuple[PushGraspQNetwork, dict[str, torch.Tensor]]:
+    torch.manual_seed(3)
+    observation = spaces.Dict({"color": spaces.Box(0, 255, (3, SIZE, SIZE), np.uint8),
+                               "height": spaces.Box(0.0, 0.3, (1, SIZE, SIZE), np.float32)})
+    net = PushGraspQNetwork(observation, spaces.Discrete(2 * 4 * SIZE * SIZE), num_rotations=4, backbone="small",
+                            precision=precision)
+    _randomize_norms(net)
+    net.eval()
+    obs = {"color": torch.randint(0, 256, (2, 3, SIZE, SIZE), dtype=torch.uint8),
+           "height": torch.rand(2, 1, SIZE, SIZE) * 0.08}
+    return net, obs
+
+
+@pytest.mark.parametrize(("precision", "tolerance"), [("fp32", 1e-5), ("bf16", 0.03)])
+def test_inference_copy_agrees_with_the_autocast_path(precision: str, tolerance: float) -> None:
+    net, obs = _network(precision)
+    with torch.no_grad():
+        fast = net(obs)
+    with torch.enable_grad():  # gradients on: the plain autocast path
+        plain = net(obs).detach()
+    assert fast.shape == plain.shape == (2, 2 * 4 * SIZE * SIZE)
+    assert (fast - plain).abs().max() <= tolerance * plain.abs().max()
+
+
+def test_inference_copy_follows_every_weight_change() -> None:
+    net, obs = _network("fp32")
+    target, _ = _network("fp32")
+    target.load_state_dict(net.state_dict())
+    with torch.no_grad():
+        before = net(obs)
+        net(obs)
+    assert [cache.builds for cache in net._inference_copies] == [1, 1]  # unchanged weights: reused
+    assert not any("inference" in key for key in net.state_dict())
+    with torch.no_grad():
+        net.fcns[1].head[2].weight.mul_(1.5)  # an optimizer-like in-place step on one primitive
+        changed = net(obs)
+    assert [cache.builds for cache in net._inference_copies] == [1, 2]
+    assert not torch.equal(changed, before)
+    with torch.enable_grad():
+        torch.testing.assert_close(changed, net(obs).detach(), rtol=1e-5, atol=1e-5)
+    with torch.no_grad():
+        target(obs)
+        polyak_update(net.parameters(), target.parameters(), 1.0)  # SB3's target update, through .data
+        torch.testing.assert_close(target(obs), net(obs), rtol=0, atol=0)
