@@ -3,6 +3,10 @@
 An iteration is what ``PushGraspDQN.learn`` does per action after the warm-up: choose an action,
 step the env, store the transition and take one gradient step on a batch from the replay buffer.
 The greedy choice is timed, the worst case: with probability epsilon an exploring step skips it.
+The replay buffer holds ``--buffered`` transitions first (default 1500, the middle of a 3000-action
+run), so the train steps' target cache (one next-state value per frame and target network) is hit
+about as often as in a run; the script prints the share it served, and a whole run's share from a
+simulation of the sampling.
 
 Run: ``python benchmarks/bench_iteration.py --profile fast`` or ``--profile paper`` (each takes the
 config entry of ``zoo_configs/pushgrasp_dqn_<profile>.yml``; ImageNet weights are not loaded, which
@@ -15,25 +19,51 @@ import argparse
 import statistics
 import time
 
+import numpy as np
 import torch
 
 
-def bench_iteration(profile: str, iterations: int, warmup: int, device: str, seed: int = 0) -> dict[str, float]:
-    """Median seconds of ``choose``, ``env_step``, ``train_step`` and ``iteration`` over ``iterations``."""
-    from stable_baselines3.common.logger import configure
-
+def build_model(profile: str, device: str, precision: str | None, seed: int = 0, **overrides: object) -> object:
+    """PushGraspDQN for PushGrasp-v0 with the profile's config entry (no ImageNet weights: same timing)."""
     from sb3_pushgrasp import PushGraspDQN
     from sb3_pushgrasp.experiments.config import default_config_path, load_config
     from sb3_pushgrasp.experiments.train import make_env
 
     config = load_config(default_config_path(profile), "PushGrasp-v0")
-    policy_kwargs = {**config.policy_kwargs, "pretrained": False}
-    model = PushGraspDQN(config.policy, make_env("PushGrasp-v0", config.env_kwargs, seed=seed), seed=seed,
-                         policy_kwargs=policy_kwargs, device=device, **config.algorithm_kwargs)
+    policy_kwargs = {**config.policy_kwargs, "pretrained": False, **({"precision": precision} if precision else {})}
+    return PushGraspDQN(config.policy, make_env("PushGrasp-v0", config.env_kwargs, seed=seed), seed=seed,
+                        policy_kwargs=policy_kwargs, device=device, **{**config.algorithm_kwargs, **overrides})
+
+
+def bench_learn(profile: str, steps: int, device: str, precision: str | None, seed: int = 0) -> float:
+    """Wall seconds of ``model.learn(steps)`` with training from the first full batch on: every
+    step chooses (greedy or exploring, as in a run), steps the env, stores and trains once."""
+    from stable_baselines3.common.logger import configure
+
+    from sb3_pushgrasp.experiments.config import default_config_path, load_config
+
+    batch_size = int(load_config(default_config_path(profile), "PushGrasp-v0").algorithm_kwargs["batch_size"])
+    model = build_model(profile, device, precision, seed, learning_starts=batch_size)
+    model.set_logger(configure(None, []))
+    start = time.perf_counter()
+    model.learn(steps)
+    _synchronize(device)
+    return time.perf_counter() - start
+
+
+def bench_iteration(profile: str, iterations: int, warmup: int, device: str, buffered: int,
+                    precision: str | None = None, seed: int = 0) -> dict[str, float]:
+    """Median seconds of ``choose``, ``env_step``, ``train_step`` and ``iteration`` over ``iterations``,
+    with ``buffered`` transitions in the replay buffer first; and ``reused``, the share of next-state
+    values the train steps took from the target cache."""
+    from stable_baselines3.common.logger import configure
+
+    model = build_model(profile, device, precision, seed)
     model.set_logger(configure(None, []))
     env = model.get_env()
     obs = env.reset()
-    batch_size = int(config.algorithm_kwargs["batch_size"])
+    prefill(model, obs, buffered, seed)
+    batch_size = int(model.batch_size)  # type: ignore[attr-defined]
     times: dict[str, list[float]] = {"choose": [], "env_step": [], "train_step": [], "iteration": []}
     for step in range(warmup + iterations):
         start = time.perf_counter()
@@ -53,7 +83,40 @@ def bench_iteration(profile: str, iterations: int, warmup: int, device: str, see
                                  ("train_step", trained - stepped), ("iteration", trained - start)):
                 times[key].append(seconds)
     env.close()
-    return {key: statistics.median(values) for key, values in times.items()}
+    result = {key: statistics.median(values) for key, values in times.items()}
+    looked_up = model.target_values_computed + model.target_values_reused
+    return {**result, "reused": model.target_values_reused / looked_up if looked_up else 0.0}
+
+
+def prefill(model: object, obs: dict[str, np.ndarray], transitions: int, seed: int) -> None:
+    """Add ``transitions`` steps to the replay buffer, each with its own next-observation frame (the
+    reset observation again), so train steps sample from a buffer the size of a run's middle."""
+    rng = np.random.default_rng(seed)
+    buffer = model.replay_buffer  # type: ignore[attr-defined]
+    for _ in range(transitions):
+        action = rng.integers(model.action_space.n, size=(1, 1))  # type: ignore[attr-defined]
+        buffer.add(obs, {key: value.copy() for key, value in obs.items()}, action, rng.uniform(-1, 1, 1),
+                   np.zeros(1), [{}])
+
+
+def simulated_reuse(timesteps: int, learning_starts: int, buffer_size: int, batch_size: int, period: int,
+                    seed: int = 0) -> float:
+    """Share of next-state values a whole run takes from the target cache: uniform sampling of
+    ``batch_size`` transitions per step from a buffer growing by one a step, the cache emptied
+    every ``period`` steps (a target update)."""
+    rng = np.random.default_rng(seed)
+    seen: set[int] = set()
+    reused = looked_up = 0
+    for step in range(learning_starts, timesteps):
+        if step % period == 0:
+            seen.clear()
+        stored = min(step + 1, buffer_size)
+        for index in rng.integers(0, stored, size=batch_size).tolist():
+            frame = step - stored + 1 + index  # ids grow with the step; the oldest are dropped
+            reused += frame in seen
+            looked_up += 1
+            seen.add(frame)
+    return reused / looked_up
 
 
 def _synchronize(device: str) -> None:
@@ -68,12 +131,30 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=3, help="untimed iterations first (default: 3)")
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--buffered", type=int, default=1500,
+                        help="transitions in the replay buffer before timing (default: 1500, a 3000-action run's middle)")
+    parser.add_argument("--precision", choices=["fp32", "bf16"], help="override the config's precision")
+    parser.add_argument("--learn-steps", type=int, default=0,
+                        help="also time model.learn of this many steps, training from the first batch on (default: 0)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    result = bench_iteration(args.profile, args.iterations, args.warmup, args.device)
     device = torch.cuda.get_device_name() if args.device.startswith("cuda") else f"CPU, {args.threads} threads"
-    print(f"{args.profile} profile on {device}, median of {args.iterations} greedy iterations: "
-          + ", ".join(f"{key} {seconds:.3f} s" for key, seconds in result.items()))
+    precision = args.precision or "the config's precision"
+    result = bench_iteration(args.profile, args.iterations, args.warmup, args.device, args.buffered, args.precision)
+    reused = result.pop("reused")
+    print(f"{args.profile} profile on {device}, {precision}, median of {args.iterations} greedy iterations with "
+          f"{args.buffered} transitions buffered: " + ", ".join(f"{key} {seconds:.3f} s" for key, seconds in result.items())
+          + f"; next-state values from the target cache: {reused:.0%}", flush=True)
+    if args.learn_steps:
+        seconds = bench_learn(args.profile, args.learn_steps, args.device, args.precision)
+        print(f"{args.profile} profile on {device}, {precision}: {args.learn_steps} training steps (model.learn) in "
+              f"{seconds:.1f} s ({seconds / args.learn_steps:.3f} s per step)", flush=True)
+    from sb3_pushgrasp.experiments.config import default_config_path, load_config
+
+    kwargs = load_config(default_config_path(args.profile), "PushGrasp-v0").algorithm_kwargs
+    whole_run = simulated_reuse(3000, int(kwargs["learning_starts"]), int(kwargs["buffer_size"]),
+                                int(kwargs["batch_size"]), int(kwargs["target_update_interval"]))
+    print(f"over a whole 3000-action run with this config, the cache would serve {whole_run:.0%} of next-state values")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 and replay-buffer bytes per transition.
 
 Run: ``python benchmarks/bench_qnet.py inference --profile paper`` (224^2, zoom 2, 16 rotations,
-four DenseNet-121 trunks; minutes on a 2-core CPU), ``... inference --profile fast``,
+four DenseNet-121 trunks; many minutes on a 2-core CPU: ``--precision``, ``--chunks`` and
+``--repeats 1`` pick fewer), ``... inference --profile fast``, ``--device cuda`` on a GPU,
 ``... train --profile fast``, ``... replay``. Each prints one line per measurement.
 """
 
@@ -41,14 +42,23 @@ def random_obs(size: int, batch: int = 1) -> dict[str, torch.Tensor]:
             "height": torch.rand(batch, 1, size, size, generator=generator) * 0.06}
 
 
-def timed(function: Callable[[], object], repeats: int) -> float:
-    function()  # warm-up (oneDNN picks kernels per shape)
+def timed(function: Callable[[], object], repeats: int, device: str = "cpu") -> float:
+    """Median wall seconds of ``function`` over ``repeats`` calls after one warm-up call (oneDNN and
+    cuDNN pick kernels per shape), synchronising CUDA around each."""
+    function()
     times = []
     for _ in range(repeats):
+        _synchronize(device)
         start = time.perf_counter()
         function()
+        _synchronize(device)
         times.append(time.perf_counter() - start)
     return statistics.median(times)
+
+
+def _synchronize(device: str) -> None:
+    if device.startswith("cuda"):
+        torch.cuda.synchronize()
 
 
 def vpg_style(net: PushGraspQNetwork, obs: dict[str, torch.Tensor]) -> torch.Tensor:
@@ -71,26 +81,33 @@ def vpg_style(net: PushGraspQNetwork, obs: dict[str, torch.Tensor]) -> torch.Ten
     return torch.cat(maps, dim=1)
 
 
-def bench_inference(profile: str, repeats: int, skip_vpg: bool) -> None:
+def bench_inference(profile: str, repeats: int, skip_vpg: bool, precisions: list[str], chunks: list[int],
+                    device: str = "cpu") -> dict[str, float]:
+    """Median seconds of one full Q inference (one observation, every primitive, rotation and pixel)
+    for the VPG-style loop and for ours at each precision and rotations-per-call; prints a line each."""
     size, kwargs = PROFILES[profile]
-    obs = random_obs(size)
+    obs = {key: value.to(device) for key, value in random_obs(size).items()}
     observation, action = make_spaces(size, kwargs["num_rotations"])
     torch.manual_seed(0)
-    reference = PushGraspQNetwork(observation, action, precision="fp32", channels_last=False, **kwargs).eval()
+    reference = PushGraspQNetwork(observation, action, precision="fp32", channels_last=False, **kwargs).to(device).eval()
     results = {}
     with torch.inference_mode():
         if not skip_vpg:
-            results["VPG-style loop, fp32"] = timed(lambda: vpg_style(reference, obs), repeats)
-        for precision, chunk in (("fp32", 1), ("fp32", 4), ("bf16", 1), ("bf16", 2), ("bf16", 4)):
-            net = PushGraspQNetwork(observation, action, precision=precision, rotation_chunk=chunk, **kwargs).eval()
-            net.load_state_dict(reference.state_dict())
-            results[f"ours {precision}, {chunk} rotations per batch, channels_last={net.channels_last}"] = timed(
-                lambda net=net: net(obs), repeats)
+            results["VPG-style loop, fp32"] = timed(lambda: vpg_style(reference, obs), repeats, device)
+        for precision in precisions:
+            for chunk in chunks:
+                net = PushGraspQNetwork(observation, action, precision=precision, rotation_chunk=chunk, **kwargs)
+                net = net.to(device).eval()
+                net.load_state_dict(reference.state_dict())
+                label = f"ours {precision}, {chunk} rotations per batch, channels_last={net.channels_last}"
+                results[label] = timed(lambda net=net: net(obs), repeats, device)
     vpg = results.get("VPG-style loop, fp32")
+    where = torch.cuda.get_device_name() if device.startswith("cuda") else f"CPU, {torch.get_num_threads()} threads"
     for label, seconds in results.items():
         speedup = f", {vpg / seconds:.2f}x VPG-style" if vpg else ""
         print(f"{profile} full inference ({size}^2, zoom {kwargs['input_zoom']}, {kwargs['num_rotations']} rotations, "
-              f"{kwargs['backbone']}): {label}: {seconds:.3f} s{speedup}")
+              f"{kwargs['backbone']}) on {where}: {label}: {seconds:.3f} s{speedup}", flush=True)
+    return results
 
 
 def bench_train(profile: str, repeats: int, batch_size: int) -> None:
@@ -115,10 +132,18 @@ def bench_train(profile: str, repeats: int, batch_size: int) -> None:
             obs = {"color": rng.integers(0, 256, (1, 3, size, size), dtype=np.uint8),
                    "height": rng.uniform(0, 0.06, (1, 1, size, size)).astype(np.float32)}
             model.replay_buffer.add(obs, obs, rng.integers(action.n, size=(1, 1)), np.zeros(1), np.zeros(1), [{}])
-        results[algorithm.__name__] = timed(lambda model=model: model.train(1, batch_size), repeats)
+        results[algorithm.__name__] = timed(lambda model=model: train_without_reuse(model, batch_size), repeats)
     for name, seconds in results.items():
         print(f"{profile} train step, batch {batch_size}, {kwargs}: {name} {seconds:.3f} s")
     print(f"{profile} train step speed-up: {results['DQN'] / results['PushGraspDQN']:.2f}x")
+
+
+def train_without_reuse(model: object, batch_size: int) -> None:
+    """One train step; PushGraspDQN's target cache emptied first, so every next-state value is
+    computed (the worst case; bench_iteration.py measures the reuse)."""
+    if hasattr(model, "_next_values"):
+        model._next_values.clear()
+    model.train(1, batch_size)  # type: ignore[attr-defined]
 
 
 def bench_replay(transitions: int = 30) -> None:
@@ -161,12 +186,17 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--batch-size", type=int, default=4)
     parser.add_argument("--skip-vpg", action="store_true", help="skip the slow VPG-style baseline")
+    parser.add_argument("--precision", nargs="+", choices=["fp32", "bf16"], default=["fp32", "bf16"],
+                        help="inference: precisions of ours to time (default: both)")
+    parser.add_argument("--chunks", nargs="+", type=int, default=[1, 4],
+                        help="inference: rotations per trunk call to time (default: 1 4)")
+    parser.add_argument("--device", default="cpu", help="inference: torch device (default: cpu)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--transitions", type=int, default=30, help="replay: real transitions stored per profile")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     if args.what == "inference":
-        bench_inference(args.profile, args.repeats, args.skip_vpg)
+        bench_inference(args.profile, args.repeats, args.skip_vpg, args.precision, args.chunks, args.device)
     elif args.what == "train":
         bench_train(args.profile, args.repeats, args.batch_size)
     else:

@@ -73,6 +73,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         self._new_id = 0
         # Per env: (frame id, arrays) of the last next observation while its episode goes on.
         self._pending: list[tuple[int, dict[str, np.ndarray]] | None] = [None] * self.n_envs
+        self.last_sampled_next_ids: np.ndarray | None = None  # frame ids of the last sample's next observations
 
     # -- frames ---------------------------------------------------------------------------------
     def _encode(self, observation: dict[str, np.ndarray]) -> Frame:
@@ -145,6 +146,8 @@ class CompactReplayBuffer(DictReplayBuffer):
         env: VecNormalize | None = None,
     ) -> DictReplayBufferSamples:
         env_indices = np.random.randint(0, high=self.n_envs, size=(len(batch_inds),))
+        # Frame ids are never reused, so a next observation's id names it for the buffer's life.
+        self.last_sampled_next_ids = self.next_ids[batch_inds, env_indices].copy()
         observations = self._stack(self.obs_ids[batch_inds, env_indices], env)
         next_observations = self._stack(self.next_ids[batch_inds, env_indices], env)
         dones = self.dones[batch_inds, env_indices] * (1 - self.timeouts[batch_inds, env_indices])

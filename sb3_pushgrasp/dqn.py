@@ -76,6 +76,10 @@ class PushGraspDQN(DQN):
         self.double_q = double_q
         self.loss = loss
         self.grasp_symmetry = grasp_symmetry
+        self.target_values_computed = 0  # next-state values computed, and taken from the cache
+        self.target_values_reused = 0
+        self._next_values: dict[int, torch.Tensor] = {}  # frame id -> max Q(s'; theta-), for one target network
+        self._next_value_version: tuple[int, ...] | None = None
         if kwargs.get("replay_buffer_class") is None:
             kwargs["replay_buffer_class"] = CompactReplayBuffer  # each observation once, compressed
         super().__init__(
@@ -97,14 +101,39 @@ class PushGraspDQN(DQN):
     def _targets(self, replay_data: Any) -> torch.Tensor:
         discounts = replay_data.discounts if getattr(replay_data, "discounts", None) is not None else self.gamma
         with torch.inference_mode():  # cheaper than no_grad: no version counters on the large maps
-            next_q = self.q_net_target(replay_data.next_observations)
-            if self.double_q:
-                best = self.q_net(replay_data.next_observations).argmax(dim=1, keepdim=True)
-                next_value = torch.gather(next_q, 1, best)
+            frame_ids = getattr(self.replay_buffer, "last_sampled_next_ids", None)
+            if self.double_q or frame_ids is None or len(frame_ids) != len(replay_data.rewards):
+                next_value = self._batch_next_values(replay_data.next_observations)
             else:
-                next_value = next_q.max(dim=1, keepdim=True).values
+                next_value = self._cached_next_values(replay_data.next_observations, frame_ids)
             target = (replay_data.rewards + (1 - replay_data.dones) * discounts * next_value).reshape(-1)
         return target.clone()  # a normal tensor again, usable in the autograd graph of the loss
+
+    def _batch_next_values(self, next_observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        """``max_a' Q(s', a'; theta-)`` (or double-Q's value) for a batch, ``(B, 1)``."""
+        next_q = self.q_net_target(next_observations)
+        if self.double_q:
+            best = self.q_net(next_observations).argmax(dim=1, keepdim=True)
+            return torch.gather(next_q, 1, best)
+        return next_q.max(dim=1, keepdim=True).values
+
+    def _cached_next_values(self, next_observations: dict[str, torch.Tensor], frame_ids: np.ndarray) -> torch.Tensor:
+        """``max_a' Q(s', a'; theta-)`` ``(B, 1)``, each frame's computed once per target network
+        (the buffer names frames by never-reused ids). Each is computed alone, so a value does not
+        depend on what else was sampled with it, and a resumed run, whose cache starts empty, gets
+        the same numbers."""
+        version = self.q_net_target.weights_version()
+        if self._next_value_version != version:
+            self._next_value_version, self._next_values = version, {}
+        values = self._next_values
+        for row, frame in enumerate(frame_ids.tolist()):
+            if frame in values:
+                self.target_values_reused += 1
+                continue
+            single = {key: value[row:row + 1] for key, value in next_observations.items()}
+            values[frame] = self.q_net_target(single).max()
+            self.target_values_computed += 1
+        return torch.stack([values[frame] for frame in frame_ids.tolist()]).reshape(-1, 1)
 
     def _current(self, observations: dict[str, torch.Tensor], actions: torch.Tensor) -> torch.Tensor:
         """Q of the executed actions ``(B,)``, computing only their primitive and rotation."""
@@ -149,6 +178,12 @@ class PushGraspDQN(DQN):
         self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/loss", float(np.mean(losses)))
+        looked_up = self.target_values_computed + self.target_values_reused
+        if looked_up:
+            self.logger.record("train/target_values_reused", self.target_values_reused / looked_up)
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_next_values", "_next_value_version"]
 
     # -- acting ---------------------------------------------------------------------------------
     def _explore(self, observation: dict[str, np.ndarray], explore: np.ndarray) -> np.ndarray:

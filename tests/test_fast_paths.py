@@ -122,3 +122,47 @@ def test_inference_copy_follows_every_weight_change() -> None:
         target(obs)
         polyak_update(net.parameters(), target.parameters(), 1.0)  # SB3's target update, through .data
         torch.testing.assert_close(target(obs), net(obs), rtol=0, atol=0)
+
+
+def test_cached_targets_equal_computed_ones_and_follow_the_target_network() -> None:
+    from fake_env import BlockGraspEnv
+    from stable_baselines3.common.logger import configure
+
+    from sb3_pushgrasp import PushGraspDQN
+
+    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), seed=0, learning_starts=0, batch_size=4,
+                         policy_kwargs=dict(num_rotations=4, backbone="small", precision="fp32"))
+    model.set_logger(configure(None, []))
+    model.learn(12)  # fills the buffer; training steps change the online network only
+    buffer = model.replay_buffer
+    data = buffer.sample(4)
+    with torch.inference_mode():
+        expected = data.rewards + (1 - data.dones) * model.gamma * model._batch_next_values(data.next_observations)
+    torch.testing.assert_close(model._targets(data).reshape(-1, 1), expected, rtol=1e-5, atol=1e-6)
+    reused = model.target_values_reused
+    model._targets(data)  # the same frames again: every value from the cache
+    assert model.target_values_reused == reused + 4
+    polyak_update(model.q_net.parameters(), model.q_net_target.parameters(), 1.0)  # a target update
+    computed = model.target_values_computed
+    with torch.inference_mode():
+        expected = data.rewards + (1 - data.dones) * model.gamma * model._batch_next_values(data.next_observations)
+    torch.testing.assert_close(model._targets(data).reshape(-1, 1), expected, rtol=1e-5, atol=1e-6)
+    assert model.target_values_computed == computed + len(set(buffer.last_sampled_next_ids.tolist()))
+
+
+def test_auto_precision_is_resolved_once_and_saved(tmp_path) -> None:
+    from fake_env import BlockGraspEnv
+
+    from sb3_pushgrasp import PushGraspDQN
+    from sb3_pushgrasp.policies.q_network import native_bf16, resolve_precision
+
+    expected = "bf16" if native_bf16() else "fp32"
+    assert resolve_precision("auto") == expected
+    assert resolve_precision("fp32") == "fp32"
+    with pytest.raises(ValueError, match="'fp16'.*fp32, bf16, auto"):
+        resolve_precision("fp16")
+    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), policy_kwargs=dict(num_rotations=4, backbone="small"))
+    assert model.q_net.precision == model.q_net_target.precision == expected  # the default is "auto"
+    assert model.policy._get_constructor_parameters()["precision"] == expected
+    model.save(tmp_path / "model.zip")
+    assert PushGraspDQN.load(tmp_path / "model.zip").q_net.precision == expected

@@ -15,7 +15,7 @@ from sb3_pushgrasp import PushGraspDQN, PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 
 SIZE, ROTATIONS = 16, 4
-TINY_POLICY = dict(num_rotations=ROTATIONS, backbone="small", input_zoom=2, rotation_chunk=3)
+TINY_POLICY = dict(num_rotations=ROTATIONS, backbone="small", input_zoom=2, rotation_chunk=3, precision="fp32")
 
 
 def spaces_for(size: int = SIZE, primitives: int = 2, rotations: int = ROTATIONS) -> tuple[spaces.Dict, spaces.Discrete]:

@@ -11,7 +11,7 @@ from gymnasium import spaces
 from stable_baselines3 import DQN
 from stable_baselines3.dqn.policies import DQNPolicy
 
-from sb3_pushgrasp.policies.q_network import PushGraspQNetwork, check_spaces
+from sb3_pushgrasp.policies.q_network import PushGraspQNetwork, check_spaces, resolve_precision
 
 __all__ = ["PAPER_OPTIMIZER_KWARGS", "PushGraspPolicy"]
 
@@ -40,7 +40,7 @@ class PushGraspPolicy(DQNPolicy):
         pretrained: bool | str = False,
         input_zoom: int = 2,
         rotation_chunk: int = 4,
-        precision: str = "fp32",
+        precision: str = "auto",
         channels_last: bool | None = None,
         optimizer_class: type[torch.optim.Optimizer] = torch.optim.SGD,
         optimizer_kwargs: dict[str, Any] | None = None,
@@ -55,7 +55,8 @@ class PushGraspPolicy(DQNPolicy):
                              f"optimizer_kwargs{hint}")
         check_spaces(observation_space, action_space, num_rotations)
         self.q_net_kwargs = dict(num_rotations=num_rotations, backbone=backbone, pretrained=pretrained,
-                                 input_zoom=input_zoom, rotation_chunk=rotation_chunk, precision=precision,
+                                 input_zoom=input_zoom, rotation_chunk=rotation_chunk,
+                                 precision=resolve_precision(precision),  # saved resolved: a loaded model runs the same
                                  channels_last=channels_last)
         if optimizer_kwargs is None and optimizer_class is torch.optim.SGD:
             optimizer_kwargs = dict(PAPER_OPTIMIZER_KWARGS)

@@ -23,9 +23,30 @@ from sb3_pushgrasp.policies.fcn import PrimitiveFCN, normalize_color, normalize_
 from sb3_pushgrasp.policies.inference import InferenceCopy
 from sb3_pushgrasp.policies.rotation import crop_center, pad_to_diagonal, rotate, unrotate
 
-__all__ = ["PRECISIONS", "PushGraspQNetwork", "check_spaces"]
+__all__ = ["PRECISIONS", "PushGraspQNetwork", "check_spaces", "resolve_precision"]
 
-PRECISIONS = ("fp32", "bf16")
+PRECISIONS = ("fp32", "bf16", "auto")
+
+
+def native_bf16() -> bool:
+    """Whether bf16 convolutions run natively here: a CUDA GPU that supports bf16 where one is
+    present (SB3's ``device="auto"`` then trains on it), else a CPU with AMX or AVX-512-BF16."""
+    if torch.cuda.is_available():
+        return bool(torch.cuda.is_bf16_supported())
+    try:  # private helpers of torch.cpu, present in torch 2.x; without them, assume no
+        return bool(torch.cpu._is_amx_tile_supported() or torch.cpu._is_avx512_bf16_supported())
+    except AttributeError:
+        return False
+
+
+def resolve_precision(precision: str) -> str:
+    """``"auto"`` -> ``"bf16"`` where :func:`native_bf16`, else ``"fp32"``; others unchanged
+    (``ValueError`` for unknown names)."""
+    if precision not in PRECISIONS:
+        raise ValueError(f"unknown precision {precision!r}; allowed: {', '.join(PRECISIONS)}")
+    if precision == "auto":
+        return "bf16" if native_bf16() else "fp32"
+    return precision
 
 
 def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, num_rotations: int) -> tuple[int, int]:
@@ -66,7 +87,9 @@ class PushGraspQNetwork(QNetwork):
     :param input_zoom: upsampling of the rotated inputs before the trunks (paper: 2).
     :param rotation_chunk: rotated images per trunk call, over the whole batch (memory versus speed;
         on a 2-core CPU small calls were fastest, see benchmarks/bench_qnet.py).
-    :param precision: ``"fp32"`` or ``"bf16"`` (autocast for the trunks and heads).
+    :param precision: ``"fp32"``, ``"bf16"`` (autocast for the trunks and heads in training; eval-mode
+        inference runs bf16 copies) or ``"auto"``: bf16 where the hardware runs it natively (a CPU
+        with AMX or AVX-512-BF16, a CUDA GPU with bf16), else fp32. Saved models keep the resolved one.
     :param channels_last: run the convolutions in channels-last memory format; ``None``: with bf16
         only (on this project's CPU it makes bf16 about 3x faster and fp32 slower; see benchmarks/).
     """
@@ -80,7 +103,7 @@ class PushGraspQNetwork(QNetwork):
         pretrained: bool | str = False,
         input_zoom: int = 2,
         rotation_chunk: int = 4,
-        precision: str = "fp32",
+        precision: str = "auto",
         channels_last: bool | None = None,
         normalize_images: bool = False,
     ) -> None:
@@ -89,8 +112,7 @@ class PushGraspQNetwork(QNetwork):
         self.num_primitives, self.size = check_spaces(observation_space, action_space, num_rotations)
         if backbone not in BACKBONES:
             raise ValueError(f"unknown backbone {backbone!r}; allowed: {', '.join(BACKBONES)}")
-        if precision not in PRECISIONS:
-            raise ValueError(f"unknown precision {precision!r}; allowed: {', '.join(PRECISIONS)}")
+        precision = resolve_precision(precision)
         if isinstance(rotation_chunk, bool) or not isinstance(rotation_chunk, int) or rotation_chunk < 1:
             raise ValueError(f"rotation_chunk must be a positive integer, got {rotation_chunk!r}")
         self.num_rotations = num_rotations
@@ -131,6 +153,13 @@ class PushGraspQNetwork(QNetwork):
             return [partial(self._autocast_forward, fcn) for fcn in self.fcns]
         return [partial(_forward_in, cache.get(fcn), cache.dtype)
                 for cache, fcn in zip(self._inference_copies, self.fcns, strict=True)]
+
+    def weights_version(self) -> tuple[int, ...]:
+        """A tuple that changes whenever any weight or buffer of the FCNs changes by value (the build
+        counts of the inference copies, brought up to date)."""
+        for cache, fcn in zip(self._inference_copies, self.fcns, strict=True):
+            cache.get(fcn)
+        return (id(self), *(cache.builds for cache in self._inference_copies))
 
     def _autocast_forward(self, fcn: nn.Module, color: torch.Tensor, height: torch.Tensor) -> torch.Tensor:
         with self._autocast():
