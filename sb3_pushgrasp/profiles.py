@@ -29,9 +29,10 @@ PROFILES: dict[str, Profile] = {
     # bf16 with one rotation per batch was the fastest here (benchmarks/bench_qnet.py).
     "paper": Profile("paper", 224, (640, 480), dict(num_rotations=16, backbone="densenet121", input_zoom=2,
                                                     precision="bf16", rotation_chunk=1)),
-    # 4 mm per pixel and the small trunk in bf16: about 0.1 s per full Q inference on a 2-core CPU.
+    # 4 mm per pixel and the small trunk in bf16, all 16 rotations of an observation in one trunk call
+    # (fastest here: benchmarks/bench_qnet.py inference --chunks 4 16): about 0.12 s per full Q inference.
     "fast": Profile("fast", 112, (320, 240), dict(num_rotations=16, backbone="small", input_zoom=2, precision="bf16",
-                                                  rotation_chunk=4)),
+                                                  rotation_chunk=16)),
 }
 
 

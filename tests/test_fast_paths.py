@@ -12,7 +12,7 @@ from stable_baselines3.common.utils import polyak_update
 from torch import nn
 
 from sb3_pushgrasp.policies.backbones import can_fold_zoom, make_trunk, zoomed_conv2d
-from sb3_pushgrasp.policies.inference import InferenceCopy, fold_batch_norms
+from sb3_pushgrasp.policies.inference import fold_batch_norms
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 
 SIZE = 32
@@ -66,15 +66,19 @@ def test_zoom_fold_is_refused_where_it_would_be_wrong() -> None:
     torch.testing.assert_close(trunk(images, 2), expected)
 
 
-def test_fold_batch_norms_keeps_the_function() -> None:
+@pytest.mark.parametrize(("backbone", "folds"), [("resnet18", 1 + 2), ("densenet121", 1 + 58)])
+def test_fold_batch_norms_keeps_the_function(backbone: str, folds: int) -> None:
     torch.manual_seed(2)
-    trunk = make_trunk("resnet18").double()
+    trunk = make_trunk(backbone).double()
     _randomize_norms(trunk)
     trunk.eval()
     images = torch.randn(2, 3, 32, 32, dtype=torch.float64)
     expected = trunk.features(images)
+    norms = sum(isinstance(m, nn.BatchNorm2d) for m in trunk.modules())
     folded = fold_batch_norms(trunk.features)
-    assert not isinstance(folded[1], nn.BatchNorm2d)  # conv1 + bn1 became one convolution
+    # resnet18: conv1 + bn1 and layer2/3's downsample pairs; densenet121: conv0 + norm0 and every
+    # dense layer's bottleneck conv1 + norm2.
+    assert norms - sum(isinstance(m, nn.BatchNorm2d) for m in folded.modules()) == folds
     torch.testing.assert_close(folded(images), expected, rtol=1e-10, atol=1e-10)
 
 
@@ -159,7 +163,7 @@ def test_auto_precision_is_resolved_once_and_saved(tmp_path) -> None:
     expected = "bf16" if native_bf16() else "fp32"
     assert resolve_precision("auto") == expected
     assert resolve_precision("fp32") == "fp32"
-    with pytest.raises(ValueError, match="'fp16'.*fp32, bf16, auto"):
+    with pytest.raises(ValueError, match=r"'fp16'.*fp32, bf16, auto"):
         resolve_precision("fp16")
     model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), policy_kwargs=dict(num_rotations=4, backbone="small"))
     assert model.q_net.precision == model.q_net_target.precision == expected  # the default is "auto"

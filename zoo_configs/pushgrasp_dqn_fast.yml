@@ -13,7 +13,7 @@ PushGrasp-v0: &fast
     backbone: small
     input_zoom: 2
     precision: bf16
-    rotation_chunk: 4
+    rotation_chunk: 16
   learning_rate: 1.0e-4
   gamma: 0.6
   buffer_size: 3000

@@ -21,10 +21,15 @@ __all__ = ["InferenceCopy", "fold_batch_norms"]
 
 def fold_batch_norms(module: nn.Module) -> nn.Module:
     """In place, for an eval-mode ``module``: in every ``nn.Sequential``, each ``Conv2d`` directly
-    followed by a ``BatchNorm2d`` becomes one ``Conv2d`` (with bias) and the norm an ``Identity``.
-    Returns ``module``."""
+    followed by a ``BatchNorm2d`` becomes one ``Conv2d`` (with bias) and the norm an ``Identity``;
+    likewise the bottleneck ``conv1 -> norm2`` of each torchvision DenseNet layer. Norms before a
+    ReLU that precedes their convolution (DenseNet's ``norm1``) cannot fold. Returns ``module``."""
     for child in module.children():
         fold_batch_norms(child)
+    if _is_dense_layer(module) and module.norm2.track_running_stats:
+        # torchvision's DenseNet layer: norm1 -> relu1 -> conv1 -> norm2 -> relu2 -> conv2.
+        module.conv1 = fuse_conv_bn_eval(module.conv1, module.norm2)
+        module.norm2 = nn.Identity()
     if isinstance(module, nn.Sequential):
         names = list(module._modules)
         for name, following in pairwise(names):
@@ -33,6 +38,12 @@ def fold_batch_norms(module: nn.Module) -> nn.Module:
                 module._modules[name] = fuse_conv_bn_eval(conv, norm)
                 module._modules[following] = nn.Identity()
     return module
+
+
+def _is_dense_layer(module: nn.Module) -> bool:
+    from torchvision.models.densenet import _DenseLayer
+
+    return isinstance(module, _DenseLayer)
 
 
 class InferenceCopy:
