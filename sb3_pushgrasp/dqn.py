@@ -102,7 +102,10 @@ class PushGraspDQN(DQN):
         discounts = replay_data.discounts if getattr(replay_data, "discounts", None) is not None else self.gamma
         with torch.inference_mode():  # cheaper than no_grad: no version counters on the large maps
             frame_ids = getattr(self.replay_buffer, "last_sampled_next_ids", None)
-            if self.double_q or frame_ids is None or len(frame_ids) != len(replay_data.rewards):
+            # No cache where a value could change without the target network changing: double Q
+            # (the online network picks), or VecNormalize (the same frame normalised anew).
+            if (self.double_q or self._vec_normalize_env is not None or frame_ids is None
+                    or len(frame_ids) != len(replay_data.rewards)):
                 next_value = self._batch_next_values(replay_data.next_observations)
             else:
                 next_value = self._cached_next_values(replay_data.next_observations, frame_ids)
@@ -122,7 +125,7 @@ class PushGraspDQN(DQN):
         (the buffer names frames by never-reused ids). Each is computed alone, so a value does not
         depend on what else was sampled with it, and a resumed run, whose cache starts empty, gets
         the same numbers."""
-        version = self.q_net_target.weights_version()
+        version = (id(self.replay_buffer), *self.q_net_target.weights_version())  # ids are per buffer
         if self._next_value_version != version:
             self._next_value_version, self._next_values = version, {}
         values = self._next_values
