@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 import torch
+from bench_qnet import _synchronize  # the scripts sit side by side in benchmarks/
 
 
 def build_model(profile: str, device: str, precision: str | None, seed: int = 0, **overrides: object) -> object:
@@ -117,11 +118,6 @@ def simulated_reuse(timesteps: int, learning_starts: int, buffer_size: int, batc
             looked_up += 1
             seen.add(frame)
     return reused / looked_up
-
-
-def _synchronize(device: str) -> None:
-    if device.startswith("cuda"):
-        torch.cuda.synchronize()
 
 
 def main() -> None:

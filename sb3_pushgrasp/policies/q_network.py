@@ -86,7 +86,7 @@ class PushGraspQNetwork(QNetwork):
     :param pretrained: ImageNet weights (``True``), a weights file path, or ``False``.
     :param input_zoom: upsampling of the rotated inputs before the trunks (paper: 2).
     :param rotation_chunk: rotated images per trunk call, over the whole batch (memory versus speed;
-        on a 2-core CPU small calls were fastest, see benchmarks/bench_qnet.py).
+        the fastest depends on trunk and machine: ``bench_qnet.py inference --chunks``).
     :param precision: ``"fp32"``, ``"bf16"`` (autocast for the trunks and heads in training; eval-mode
         inference runs bf16 copies) or ``"auto"``: bf16 where the hardware runs it natively (a CPU
         with AMX or AVX-512-BF16, a CUDA GPU with bf16), else fp32. Saved models keep the resolved one.
@@ -167,7 +167,8 @@ class PushGraspQNetwork(QNetwork):
 
     def _run(self, fcn: Callable[[torch.Tensor, torch.Tensor], torch.Tensor], color: torch.Tensor, height: torch.Tensor,
              rotations: torch.Tensor, before: int) -> torch.Tensor:
-        """One FCN on rotated inputs ``(N, 3, D, D)``; un-rotated, cropped maps ``(N, S, S)``."""
+        """One FCN runner on rotated colour ``(N, 3, D, D)`` and height ``(N, 1, D, D)``; un-rotated,
+        cropped maps ``(N, S, S)``."""
         if self.channels_last:
             color = color.contiguous(memory_format=torch.channels_last)
             height = height.contiguous(memory_format=torch.channels_last)
