@@ -4,10 +4,13 @@ reported while the others finish, the table over seeds."""
 from __future__ import annotations
 
 import json
+import os
 
 import yaml
 
 from sb3_pushgrasp.experiments.cli import main
+from sb3_pushgrasp.experiments.sweep import episodes_per_scene, finished_evaluation
+from sb3_pushgrasp.sim.scenes import CHALLENGING, challenging_suite
 from test_toolkit import TINY_ENTRY, read_csv
 
 
@@ -42,3 +45,24 @@ def test_sweep_two_methods_two_seeds_on_local_ray(tmp_path, capsys):
     assert "push + grasp > grasp only" in summary["improvement"]
     assert "| PushGrasp-v0 | 2 | random (2) |" in (runs / "sweep.md").read_text()
     assert (runs / "sweep.png").exists()
+
+
+def test_a_finished_evaluation_is_reused_only_for_the_same_model_seed_and_episodes(tmp_path):
+    model = tmp_path / "model.zip"
+    model.write_bytes(b"weights")
+    output = tmp_path / "evaluation_random.json"
+    assert finished_evaluation(str(output), str(model), 0, 50) is None  # nothing written yet
+    summary = {"model": str(model.resolve()), "seed": 0, "episodes": 50, "grasp_success": 0.5}
+    output.write_text(json.dumps(summary))
+    assert finished_evaluation(str(output), str(model), 0, 50)["grasp_success"] == 0.5
+    assert finished_evaluation(str(output), str(model), 1, 50) is None  # another seed
+    assert finished_evaluation(str(output), str(model), 0, 60) is None  # too few episodes
+    os.utime(model, (output.stat().st_mtime + 10,) * 2)  # the model was retrained after it
+    assert finished_evaluation(str(output), str(model), 0, 50) is None
+
+
+def test_the_challenging_suite_gets_enough_episodes_in_all_not_per_file():
+    files = len(challenging_suite())
+    assert episodes_per_scene("random", 50) == 50
+    per_file = episodes_per_scene(CHALLENGING, 50)
+    assert per_file * files >= 50 and (per_file - 1) * files < 50

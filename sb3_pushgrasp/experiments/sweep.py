@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["RunSpec", "format_sweep", "run_one", "sweep"]
+__all__ = ["RunSpec", "episodes_per_scene", "finished_evaluation", "format_sweep", "run_one", "sweep"]
 
 METRICS = ("grasp_success", "completion", "action_efficiency")
 MAX_POLLS = 1_000_000  # the driver's wait loop is bounded in polls (at 30 s each: about a year)
@@ -66,10 +66,39 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
                                 spec.policy_overrides, spec.algorithm_overrides, progress_seconds=None)
     evaluations = {}
     for scenario in spec.scenarios:
-        summary = evaluate(model_path, spec.env_id, scenario, spec.episodes, spec.seed,
-                           os.path.join(spec.log_dir, f"evaluation_{scenario}.json"), spec.env_overrides)
+        output = os.path.join(spec.log_dir, f"evaluation_{scenario}.json")
+        episodes = episodes_per_scene(scenario, spec.episodes)
+        summary = finished_evaluation(output, model_path, spec.seed, episodes)
+        if summary is None:
+            summary = evaluate(model_path, spec.env_id, scenario, episodes, spec.seed, output, spec.env_overrides)
         evaluations[scenario] = {key: summary[key] for key in (*METRICS, "episodes", "actions_per_episode")}
     return {"env_id": spec.env_id, "seed": spec.seed, "log_dir": spec.log_dir, "evaluations": evaluations}
+
+
+def episodes_per_scene(scenario: str, episodes: int) -> int:
+    """Episodes per scene file so that a family gets at least ``episodes`` in all: the challenging
+    suite plays each of its files this many times (12 files, 50 episodes: 5 each, 60 in all)."""
+    from sb3_pushgrasp.sim.scenes import CHALLENGING, challenging_suite
+
+    if scenario != CHALLENGING:
+        return episodes
+    return max(1, -(-episodes // len(challenging_suite())))
+
+
+def finished_evaluation(output: str, model_path: str, seed: int, episodes: int) -> dict[str, Any] | None:
+    """The summary in ``output`` if it evaluated this very model file (written after it) on the
+    same seed with at least ``episodes`` episodes per scene; else None (evaluate again)."""
+    if not os.path.isfile(output) or os.path.getmtime(output) < os.path.getmtime(model_path):
+        return None
+    try:
+        with open(output, encoding="utf-8") as handle:
+            summary = json.load(handle)
+    except (OSError, ValueError):
+        return None
+    per_scene = [summary.get("episodes", 0)] if "per_file" not in summary else \
+        [entry.get("episodes", 0) for entry in summary["per_file"].values()]
+    same_model = summary.get("model") == os.path.abspath(model_path) and summary.get("seed") == seed
+    return summary if same_model and min(per_scene, default=0) >= episodes else None
 
 
 def _progress(spec: RunSpec, started: float, total: int | None) -> str:
