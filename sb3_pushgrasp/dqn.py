@@ -29,13 +29,20 @@ class PushGraspDQN(DQN):
     rotation (one rotated forward per sample), the target ``r + gamma max_a' Q(s', a'; theta-)``
     over all actions with the target network.
 
-    :param exploration: ``"primitive"`` (VPG: with probability eps a random primitive, then its best
-        pixel and rotation), ``"uniform"`` (SB3's: a uniformly random action) or ``"object"`` (a
-        random primitive and rotation at a random occupied pixel). The warm-up before
-        ``learning_starts`` explores with the same rule, as if eps were 1.
+    :param exploration: what an eps step does. ``"object"`` (default): a random primitive and
+        rotation at a random occupied pixel. ``"primitive"`` (VPG's): a random primitive, then its
+        best pixel and rotation; for a grasp-only agent that never explores, and under realistic
+        contact it lets the greedy map settle on empty table (grasp-only, seed 0: 4 % grasp
+        success over actions 250-500, against 34 % with ``"object"``; README, Learning). ``"uniform"`` (SB3's): a
+        uniformly random action. The warm-up before ``learning_starts`` explores with the same
+        rule, as if eps were 1.
     :param double_q: choose the next action with the online network, value it with the target one.
     :param loss: ``"huber"`` (SB3's) or ``"mse"`` (the paper's eq. 4).
     :param grasp_symmetry: also train the opposite rotation of each grasp on the same target.
+    :param train_on_newest: every batch holds the newest transition, the other ``batch_size - 1``
+        drawn uniformly as SB3 does. VPG, whose trainer the paper uses, learns from each action
+        right after it; drawing it only by chance lets the greedy policy repeat a failed grasp on
+        an unchanged scene until a sample happens to hold it.
     Other arguments are SB3 DQN's; ``replay_buffer_class`` defaults to
     :class:`~sb3_pushgrasp.buffers.CompactReplayBuffer` (each observation stored once, compressed).
     """
@@ -62,10 +69,11 @@ class PushGraspDQN(DQN):
         exploration_initial_eps: float = 0.65,
         exploration_final_eps: float = 0.1,
         max_grad_norm: float = 10.0,
-        exploration: str = "primitive",
+        exploration: str = "object",
         double_q: bool = False,
         loss: str = "huber",
         grasp_symmetry: bool = False,
+        train_on_newest: bool = True,
         **kwargs: Any,
     ) -> None:
         if exploration not in EXPLORATIONS:
@@ -76,6 +84,7 @@ class PushGraspDQN(DQN):
         self.double_q = double_q
         self.loss = loss
         self.grasp_symmetry = grasp_symmetry
+        self.train_on_newest = train_on_newest
         self.target_values_computed = 0  # next-state values computed, and taken from the cache
         self.target_values_reused = 0
         self._next_values: dict[int, torch.Tensor] = {}  # frame id -> max Q(s'; theta-), for one target network
@@ -97,6 +106,18 @@ class PushGraspDQN(DQN):
         pixels = net.size * net.size
         rest, pixel = actions // pixels, actions % pixels
         return rest // net.num_rotations, rest % net.num_rotations, pixel
+
+    def _sample(self, batch_size: int) -> Any:
+        """A training batch: SB3's uniform draw, whose first row is the newest transition where
+        ``train_on_newest`` (the same random numbers are drawn either way)."""
+        buffer = self.replay_buffer
+        assert buffer is not None
+        if not self.train_on_newest:
+            return buffer.sample(batch_size, env=self._vec_normalize_env)
+        upper = buffer.buffer_size if buffer.full else buffer.pos
+        indices = np.random.randint(0, upper, size=batch_size)  # what ReplayBuffer.sample draws
+        indices[0] = (buffer.pos - 1) % buffer.buffer_size
+        return buffer._get_samples(indices, env=self._vec_normalize_env)
 
     def _targets(self, replay_data: Any) -> torch.Tensor:
         discounts = replay_data.discounts if getattr(replay_data, "discounts", None) is not None else self.gamma
@@ -165,7 +186,7 @@ class PushGraspDQN(DQN):
         self._update_learning_rate(self.policy.optimizer)
         losses = []
         for _ in range(gradient_steps):
-            replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
+            replay_data = self._sample(batch_size)
             target = self._targets(replay_data)
             actions = replay_data.actions.reshape(-1).long()
             loss = self._loss(self._current(replay_data.observations, actions), target)  # type: ignore[arg-type]

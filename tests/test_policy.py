@@ -257,3 +257,22 @@ def test_longer_learning_run_reaches_95_percent_on_the_block_task():
         successes = greedy_block_successes(model, 100, 20_000)
         print(f"seed {seed}: greedy grasp success after 1000 steps: {successes}/100")
         assert successes > 95, (seed, successes)
+
+
+def test_every_batch_holds_the_newest_transition_and_draws_the_rest_as_sb3_does():
+    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), seed=0, learning_starts=0, batch_size=4,
+                         policy_kwargs=TINY_POLICY)
+    model.set_logger(configure(None, []))
+    model.learn(10)
+    buffer = model.replay_buffer
+    newest = (buffer.pos - 1) % buffer.buffer_size
+    np.random.seed(3)
+    batch = model._sample(4)
+    np.random.seed(3)
+    uniform = buffer.sample(4)
+    assert int(batch.actions[0]) == int(buffer.actions[newest, 0].item())
+    assert float(batch.rewards[0]) == float(buffer.rewards[newest, 0].item())
+    torch.testing.assert_close(batch.actions[1:], uniform.actions[1:])  # the other rows: SB3's own draw
+    model.train_on_newest = False
+    np.random.seed(3)
+    torch.testing.assert_close(model._sample(4).actions, uniform.actions)

@@ -27,7 +27,7 @@ PushGrasp-v0: &paper
   exploration_fraction: 0.5
   exploration_initial_eps: 0.65
   exploration_final_eps: 0.1
-  exploration: primitive
+  exploration: object
 
 PushGraspSingleView-v0: *paper
 GraspOnly-v0: *paper
