@@ -17,6 +17,7 @@ from stable_baselines3.common.logger import configure
 from fake_env import BlockGraspEnv
 from sb3_pushgrasp import PushGraspDQN
 from sb3_pushgrasp.callbacks import CSV_COLUMNS, GraspMetricsCallback
+from sb3_pushgrasp.experiments.actions_table import action_blocks
 from sb3_pushgrasp.experiments.cli import main
 from sb3_pushgrasp.experiments.config import load_config, parse_kwargs
 
@@ -481,3 +482,27 @@ def test_evaluate_challenging_plays_every_file_and_tables_them(tmp_path, capsys)
     names = [os.path.splitext(os.path.basename(p))[0] for p in challenging_suite()]
     assert list(result["per_file"]) == names and result["episodes"] == len(names)
     assert all(name in printed for name in names) and "| total |" in printed
+
+
+def test_actions_table_counts_grasps_pushes_and_repeated_failures(tmp_path, capsys):
+    def row(step, primitive, pixel, reward, success=""):
+        return {"step": step, "episode": 0, "env": 0, "primitive": primitive, "rotation": 3, "pixel_row": pixel,
+                "pixel_col": 7, "reward": reward, "grasp_success": success, "change_ratio": 0.0,
+                "objects_remaining": 5}
+
+    rows = [row(1, "grasp", 10, -1.0, "False"), row(2, "grasp", 10, -1.0, "False"),  # step 2 repeats step 1
+            row(3, "grasp", 11, 1.0, "True"), row(4, "push", 11, 0.5), row(5, "push", 12, -0.1),
+            row(6, "grasp", 12, -1.0, "False")]
+    with open(tmp_path / "actions.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    first, second = action_blocks(read_csv(tmp_path / "actions.csv"), block=3)
+    assert (first["grasps"], first["grasp_success"], first["push_share"]) == (3, 1 / 3, 0.0)
+    assert first["repeat_after_failed_grasp"] == 1 / 3 and first["rewarded_push_share"] is None
+    assert (second["first"], second["last"], second["grasps"], second["rewarded_push_share"]) == (4, 6, 1, 0.5)
+    assert second["repeat_after_failed_grasp"] == 0.0
+    assert main(["actions", str(tmp_path), "--block", "3"]) == 0
+    assert "| 1–3 | 3 | 33% | 0% | — | 33% |" in capsys.readouterr().out
+    with pytest.raises(ValueError, match="block must be >= 1"):
+        action_blocks(rows, block=0)

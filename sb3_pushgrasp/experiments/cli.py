@@ -118,6 +118,13 @@ def _plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _actions(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.actions_table import format_action_blocks
+
+    print("\n\n".join(format_action_blocks(log_dir, args.block) for log_dir in args.log_dirs))
+    return 0
+
+
 def _visualize(args: argparse.Namespace) -> int:
     from sb3_pushgrasp.experiments.visualize import visualize
 
@@ -177,6 +184,9 @@ DESCRIPTIONS = {
              "(per method: grasp success, completion and action efficiency as IQM [95 % CI] over seeds and families; "
              "the probability of improvement for the paper's three comparisons), sweep.json and sweep.png. Needs "
              "the sweep extra (Ray, rliable).",
+    "actions": "What each run did, block by block, from its actions.csv: grasp attempts and their success, the "
+               "share of pushes and of rewarded pushes, and how often a grasp that just failed is repeated as it "
+               "was (a policy stuck on one spot).",
     "visualize": "One scene seen from above: colour heightmap, height map, push and grasp Q maps (max over "
                  "rotations), with the chosen action drawn as it is executed.",
     "record": "An MP4 of the greedy policy clearing one scene: the arm seen obliquely every 0.1 s of simulated "
@@ -286,6 +296,11 @@ def build_parser() -> argparse.ArgumentParser:
     plot.add_argument("--output", default="training.png", help="PNG to write (default: training.png)")
     plot.add_argument("--window", type=int, default=200, help="grasp attempts in the rolling rate (default: 200)")
     plot.set_defaults(handler=_plot)
+
+    actions = command("actions", "what runs did, per block of actions -> Markdown table")
+    actions.add_argument("log_dirs", nargs="+", help="run folders holding actions.csv")
+    actions.add_argument("--block", type=int, default=250, help="actions per row (default: 250)")
+    actions.set_defaults(handler=_actions)
 
     visualize = command("visualize", "one scene with its push and grasp Q maps -> PNG")
     visualize.add_argument("--model", help="model .zip (default: the shipped model)")
