@@ -45,6 +45,16 @@ def test_sweep_two_methods_two_seeds_on_local_ray(tmp_path, capsys):
     assert "push + grasp > grasp only" in summary["improvement"]
     assert "| PushGrasp-v0 | 2 | random (2) |" in (runs / "sweep.md").read_text()
     assert (runs / "sweep.png").exists()
+    assert "| PushGrasp-v0 | random |" in out and "| PushGrasp-v0 | 0 of 2 | 6 [6, 6] |" in out  # budget: never at 80 %
+    # The tables again from the finished runs alone: nothing retrained, nothing re-evaluated.
+    evaluated_at = (runs / "PushGrasp-v0" / "seed_0" / "evaluation_random.json").stat().st_mtime_ns
+    assert main(["sweep", "--methods", "PushGrasp-v0", "GraspOnly-v0", "PushGraspSingleView-v0", "--seeds", "0", "1",
+                 "--log-dir", str(runs), "--episodes", "2", "--report-only"]) == 0
+    out = capsys.readouterr().out
+    assert (runs / "PushGrasp-v0" / "seed_0" / "evaluation_random.json").stat().st_mtime_ns == evaluated_at
+    assert "| GraspOnly-v0 | 2 | random (2) |" in out
+    assert f"not finished: PushGraspSingleView-v0 seed 1 ({runs / 'PushGraspSingleView-v0' / 'seed_1'})" in out
+    assert json.loads((runs / "sweep.json").read_text())["table"]["PushGrasp-v0"]["seeds"] == [0, 1]
 
 
 def test_a_finished_evaluation_is_reused_only_for_the_same_model_seed_and_episodes(tmp_path):

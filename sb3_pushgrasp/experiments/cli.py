@@ -99,8 +99,13 @@ def _ablation(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.sweep import format_sweep, sweep
+    from sb3_pushgrasp.experiments.sweep import format_sweep, report, sweep
 
+    if args.report_only:
+        summary = report(args.methods, args.seeds, args.log_dir, args.episodes, args.scenarios)
+        print(format_sweep(summary))
+        print(f"wrote {os.path.join(args.log_dir, 'sweep.md')}, sweep.json and sweep.png")
+        return 0
     try:
         summary = sweep(args.methods, args.seeds, args.log_dir, args.timesteps, args.profile, args.config, args.episodes,
                         args.scenarios, args.cpus_per_run, args.num_cpus, args.address, args.progress_seconds)
@@ -181,9 +186,11 @@ DESCRIPTIONS = {
     "sweep": "Methods x seeds as Ray tasks, each the code path of 'train' into <log-dir>/<env id>/seed_<s>, then "
              "evaluated on each scene family. Finished runs are reused, checkpointed ones resumed; a failed run is "
              "reported while the others go on (exit status 1); Ctrl-C leaves every run resumable. Writes sweep.md "
-             "(per method: grasp success, completion and action efficiency as IQM [95 % CI] over seeds and families; "
-             "the probability of improvement for the paper's three comparisons), sweep.json and sweep.png. Needs "
-             "the sweep extra (Ray, rliable).",
+             "(per method: grasp success, completion and action efficiency as IQM [95 % CI] over seeds and families, "
+             "and per family; the first step at 80 % rolling grasp success; the probability of improvement for the "
+             "paper's three comparisons), sweep.json and sweep.png. An evaluation already written for the same model "
+             "is reused; --report-only trains nothing and reports the finished runs. Needs the sweep extra (Ray, "
+             "rliable).",
     "actions": "What each run did, block by block, from its actions.csv: grasp attempts and their success, the "
                "share of pushes and of rewarded pushes, and how often a grasp that just failed is repeated as it "
                "was (a policy stuck on one spot).",
@@ -289,6 +296,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--address", help="join a Ray cluster: auto or ray://host:port (default: start a local Ray)")
     sweep.add_argument("--progress-seconds", type=float, default=30.0,
                        help="seconds between progress lines per run (default: 30)")
+    sweep.add_argument("--report-only", action="store_true",
+                       help="no training: the tables of the runs already trained and evaluated, the others listed")
     sweep.set_defaults(handler=_sweep)
 
     plot = command("plot", "training curves from run folders -> PNG")

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["RunSpec", "episodes_per_scene", "finished_evaluation", "format_sweep", "run_one", "sweep"]
+__all__ = ["RunSpec", "episodes_per_scene", "finished_evaluation", "format_sweep", "report", "run_one", "sweep"]
 
 METRICS = ("grasp_success", "completion", "action_efficiency")
 MAX_POLLS = 1_000_000  # the driver's wait loop is bounded in polls (at 30 s each: about a year)
@@ -187,7 +187,8 @@ def sweep(methods: Sequence[str], seeds: Sequence[int], log_dir: str = os.path.j
 
 
 def _aggregate(results: list[dict[str, Any]], reps: int) -> dict[str, Any]:
-    """Per method and metric: IQM [95 % CI] over runs x families; probabilities of improvement."""
+    """Per method and metric: IQM [95 % CI] over runs x families and per family; the first step at
+    80 % rolling grasp success (IQM over runs); probabilities of improvement."""
     from sb3_pushgrasp.experiments.stats import interval_estimates, probabilities_of_improvement
 
     by_method: dict[str, list[dict[str, Any]]] = {}
@@ -200,17 +201,57 @@ def _aggregate(results: list[dict[str, Any]], reps: int) -> dict[str, Any]:
         for metric in METRICS:
             scores[metric][method] = np.array([[run["evaluations"][f][metric] for f in families] for run in runs])
         table[method] = {"seeds": sorted(run["seed"] for run in runs), "families": families,
-                         "episodes_per_family": runs[0]["evaluations"][families[0]]["episodes"]}
+                         "episodes_per_family": runs[0]["evaluations"][families[0]]["episodes"],
+                         "per_family": {family: {} for family in families},
+                         "convergence": _convergence(runs, reps)}
     for metric in METRICS:
         if scores[metric]:
             for method, estimate in interval_estimates(scores[metric], reps=reps).items():
                 table[method][metric] = estimate
+            for method, values in scores[metric].items():
+                for column, family in enumerate(table[method]["families"]):
+                    estimate = interval_estimates({method: values[:, column:column + 1]}, reps=reps)[method]
+                    table[method]["per_family"][family][metric] = estimate
     improvement = probabilities_of_improvement(scores["grasp_success"], reps=reps) if scores["grasp_success"] else {}
     return {"runs": results, "table": table, "improvement": improvement}
 
 
+def _convergence(runs: list[dict[str, Any]], reps: int) -> dict[str, Any]:
+    """First training step at which a full window of 200 grasp attempts reached 80 % (DESIGN §9),
+    per run; a run that never did counts as its budget (so the IQM is a lower bound then)."""
+    from sb3_pushgrasp.experiments.ablation import learning_speed
+    from sb3_pushgrasp.experiments.stats import interval_estimates
+
+    steps, reached, finals = [], 0, []
+    for run in runs:
+        speed = learning_speed(run["log_dir"])
+        finals.append(speed["final_rolling_success"])
+        if speed["steps_to_threshold"] is not None:
+            reached += 1
+            steps.append(speed["steps_to_threshold"])
+        else:
+            steps.append(_budget(run["log_dir"]))
+    return {"steps": interval_estimates({"runs": np.array(steps, dtype=float)}, reps=reps)["runs"],
+            "runs_reaching": reached, "runs": len(runs),
+            "final_rolling_success": interval_estimates({"runs": np.array(finals)}, reps=reps)["runs"]}
+
+
+def _budget(log_dir: str) -> int:
+    """Actions a run was trained for (its run.json), or the rows of its actions.csv."""
+    from sb3_pushgrasp.experiments.plot import read_actions
+
+    path = os.path.join(log_dir, "run.json")
+    if os.path.isfile(path):
+        with open(path, encoding="utf-8") as handle:
+            timesteps = json.load(handle).get("timesteps")
+        if timesteps:
+            return int(timesteps)
+    return len(read_actions(log_dir))
+
+
 def format_sweep(summary: dict[str, Any]) -> str:
-    """Markdown: a row per method (IQM [95 % CI] over seeds and families), then the comparisons."""
+    """Markdown: a row per method (IQM [95 % CI] over seeds and families), a row per method and
+    family, the steps to 80 % rolling success, then the comparisons."""
     from sb3_pushgrasp.experiments.stats import format_interval
 
     lines = ["| method | seeds | families (episodes each) | grasp success | completion | action efficiency |",
@@ -218,12 +259,52 @@ def format_sweep(summary: dict[str, Any]) -> str:
     for method, row in summary["table"].items():
         lines.append(f"| {method} | {len(row['seeds'])} | {', '.join(row['families'])} ({row['episodes_per_family']}) | "
                      + " | ".join(format_interval(row[m]) for m in METRICS) + " |")
+    lines += ["", "| method | family | grasp success | completion | action efficiency |", "| --- | --- | --- | --- | --- |"]
+    for method, row in summary["table"].items():
+        for family, values in row.get("per_family", {}).items():
+            lines.append(f"| {method} | {family} | " + " | ".join(format_interval(values[m]) for m in METRICS) + " |")
+    lines += ["", "| method | runs reaching 80 % rolling success | first step at 80 % (IQM; budget where never) "
+              "| final rolling success |", "| --- | --- | --- | --- |"]
+    for method, row in summary["table"].items():
+        if "convergence" in row:
+            speed = row["convergence"]
+            value, low, high = speed["steps"]
+            lines.append(f"| {method} | {speed['runs_reaching']} of {speed['runs']} | {value:.0f} [{low:.0f}, {high:.0f}] "
+                         f"| {format_interval(speed['final_rolling_success'])} |")
     if summary["improvement"]:
         lines += ["", "| comparison (grasp success) | probability of improvement [95 % CI] |", "| --- | --- |"]
         lines += [f"| {label} | {format_interval(value, percent=False)} |" for label, value in summary["improvement"].items()]
+    for pending in summary.get("pending", []):
+        lines.append(f"\nnot finished: {pending['env_id']} seed {pending['seed']} ({pending['log_dir']})")
     for failure in summary.get("failed", []):
         lines.append(f"\nFAILED {failure['env_id']} seed {failure['seed']}: {failure['error']}")
     return "\n".join(lines)
+
+
+def report(methods: Sequence[str], seeds: Sequence[int], log_dir: str = os.path.join("runs", "sweep"),
+           episodes: int = 50, scenarios: Sequence[str] = ("random",), reps: int = 2000) -> dict[str, Any]:
+    """The sweep's tables from the runs already trained and evaluated in ``log_dir``, without Ray
+    and without training; the others are listed as ``pending``. Writes what :func:`sweep` writes."""
+    results, pending = [], []
+    for env_id in methods:
+        for seed in seeds:
+            run_dir = os.path.join(log_dir, env_id, f"seed_{seed}")
+            model_path = os.path.join(run_dir, "model.zip")
+            summaries = {}
+            for scenario in scenarios:
+                output = os.path.join(run_dir, f"evaluation_{scenario}.json")
+                found = finished_evaluation(output, model_path, int(seed), episodes_per_scene(scenario, episodes)) \
+                    if os.path.isfile(model_path) else None
+                if found is not None:
+                    summaries[scenario] = {key: found[key] for key in (*METRICS, "episodes", "actions_per_episode")}
+            if len(summaries) == len(scenarios):
+                results.append({"env_id": env_id, "seed": int(seed), "log_dir": run_dir, "evaluations": summaries})
+            else:
+                pending.append({"env_id": env_id, "seed": int(seed), "log_dir": run_dir})
+    summary = _aggregate(results, reps)
+    summary["failed"], summary["pending"] = [], pending
+    _write(log_dir, summary)
+    return summary
 
 
 def _write(log_dir: str, summary: dict[str, Any]) -> None:
