@@ -213,13 +213,14 @@ def test_resume_is_faithful_same_rows_as_an_uninterrupted_run(tmp_path, capsys):
     # monitor.csv (an episode ended at step 20) are cut back to step 16 and redone once.
     whole22, killed = tmp_path / "whole22", tmp_path / "killed"
     args22 = ["--timesteps", "22", "--checkpoint-every", "8"]
-    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(whole22), *args22]) == 0
-    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(killed), *args22]) == 0
+    ten = tiny_config(tmp_path, env_kwargs={**TINY_ENTRY["env_kwargs"], "max_steps": 10})  # episodes of 10 actions
+    assert main(["train", "--config", ten, "--log-dir", str(whole22), *args22]) == 0
+    assert main(["train", "--config", ten, "--log-dir", str(killed), *args22]) == 0
     assert {p.name for p in (killed / "checkpoints").glob("model_*_steps.zip")} == {"model_8_steps.zip",
                                                                                     "model_16_steps.zip"}
     (killed / "model.zip").unlink()
     assert len(monitor_rows(killed / "monitor.csv")) == 2  # episodes ended at steps 10 and 20
-    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(killed), *args22, "--resume"]) == 0
+    assert main(["train", "--config", ten, "--log-dir", str(killed), *args22, "--resume"]) == 0
     assert read_csv(killed / "actions.csv") == read_csv(whole22 / "actions.csv")
     assert monitor_rows(killed / "monitor.csv") == monitor_rows(whole22 / "monitor.csv")
 
