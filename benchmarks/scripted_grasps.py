@@ -1,0 +1,107 @@
+"""What grasping the simulator allows: scripted grasps that know every object's pose and shape.
+
+Not a learner and not a speed benchmark: a reference point for the learned policies. Each action
+grasps the most isolated object not yet failed on (fewest failures first), at its largest part's
+centre across that part's narrow side (the L-block and tipped objects: their bounding box's centre
+across its narrow side; further tries of the same object take its other candidates). The grasp goes
+through the env's own discrete action (pixel, one of its rotations) and physics, so it meets the
+same contact rules, 4 mm pixels and 22.5° steps as the network.
+
+    .venv/bin/python benchmarks/scripted_grasps.py --env GraspOnly-v0 --episodes 6
+
+prints per episode the actions, objects grasped and lost, and the running grasp success,
+completion and action efficiency (DESIGN §9).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import gymnasium as gym
+import numpy as np
+
+import sb3_pushgrasp  # noqa: F401  (registers the env ids)
+from sb3_pushgrasp.callbacks.grasp_metrics import episode_scores
+from sb3_pushgrasp.profiles import get_profile
+from sb3_pushgrasp.sim.objects import ALL_SHAPES
+
+UPRIGHT = 0.7  # an object whose z axis has a smaller world-z component lies tipped
+
+
+def grasp_candidates(env, name: str) -> list[tuple[float, float, float]]:
+    """``(x, y, angle)`` grasps of one object, best first: world metres, closing direction radians."""
+    sim = env.world.sim
+    position, quaternion = sim.pose(name)
+    rotation = np.array(sim.client.getMatrixFromQuaternion(quaternion)).reshape(3, 3)
+    spec = ALL_SHAPES[env._shape_of(name)]
+    low, high = sim.aabb(name)
+    if rotation[2, 2] < UPRIGHT or spec.name == "l_block":
+        extent = high - low
+        yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+        across = (0.0 if extent[0] < extent[1] else math.pi / 2) if rotation[2, 2] < UPRIGHT else yaw + math.pi / 2
+        centre = (float(low[0] + high[0]) / 2, float(low[1] + high[1]) / 2)
+        return [(*centre, across), (*centre, across + math.pi / 2)]
+    candidates = []
+    for part in sorted(spec.parts, key=lambda p: -p.volume):
+        centre = position + rotation @ np.asarray(part.offset)
+        if part.kind == "box":
+            axis = 0 if part.size[0] < part.size[1] else 1  # the fingers close along the narrow side
+            angle = math.atan2(rotation[1, axis], rotation[0, axis])
+        else:
+            angle = math.atan2(rotation[1, 0], rotation[0, 0])
+        candidates.append((float(centre[0]), float(centre[1]), angle))
+    return candidates
+
+
+def scripted_action(env, failures: dict[str, int]) -> tuple[int, str]:
+    """The flat grasp action for the next object to try, and that object's name."""
+    sim, grid, codec = env.world.sim, env.world.grid, env.codec
+    names = sim.object_names
+    xy = {name: sim.pose(name)[0][:2] for name in names}
+    nearest = {k: min([float(np.linalg.norm(xy[k] - xy[o])) for o in names if o != k] or [1.0]) for k in names}
+    target = min(names, key=lambda k: (failures.get(k, 0), -nearest[k]))
+    options = grasp_candidates(env, target)
+    x, y, angle = options[failures.get(target, 0) % len(options)]
+    row, col = grid.world_to_pixel(x, y)
+    rotations = codec.shape[1]
+    rotation = round((angle % math.pi) / (2 * math.pi / rotations)) % rotations  # a grasp is symmetric
+    last = grid.size - 1
+    return codec.encode("grasp", rotation, int(np.clip(row, 0, last)), int(np.clip(col, 0, last))), target
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--env", default="GraspOnly-v0")
+    parser.add_argument("--episodes", type=int, default=6)
+    parser.add_argument("--profile", default="fast", choices=["fast", "paper"])
+    parser.add_argument("--seed", type=int, default=2000, help="first scene seed (default: 2000)")
+    args = parser.parse_args()
+    env = gym.make(args.env, **get_profile(args.profile).env_kwargs)
+    inner = env.unwrapped
+    successes = attempts = 0
+    completions, efficiencies = [], []
+    for episode in range(args.episodes):
+        env.reset(seed=args.seed + episode)
+        failures: dict[str, int] = {}
+        actions, done, info = 0, False, {}
+        while not done:
+            action, target = scripted_action(inner, failures)
+            _, _, terminated, truncated, info = env.step(action)
+            actions += 1
+            attempts += 1
+            successes += bool(info["grasp_success"])
+            if not info["grasp_success"]:
+                failures[target] = failures.get(target, 0) + 1
+            done = terminated or truncated
+        scores = episode_scores(info["num_objects"], info["objects_grasped"], actions)
+        completions.append(scores["completion"])
+        efficiencies.append(scores["action_efficiency"])
+        print(f"episode {episode}: {actions} actions, grasped {info['objects_grasped']}/{info['num_objects']}, "
+              f"lost {info['objects_out']} | grasp success {successes}/{attempts} = {successes / attempts:.1%}, "
+              f"completion {np.mean(completions):.0%}, action efficiency {np.mean(efficiencies):.1%}", flush=True)
+    env.close()
+
+
+if __name__ == "__main__":
+    main()
