@@ -150,7 +150,8 @@ def sweep(methods: Sequence[str], seeds: Sequence[int], log_dir: str = os.path.j
         raise ValueError(f"episodes and cpus_per_run must be >= 1, got {episodes} and {cpus_per_run}")
     specs = [RunSpec(env_id, int(seed), os.path.join(log_dir, env_id, f"seed_{seed}"), timesteps, profile, config_path,
                      episodes, tuple(scenarios), cpus_per_run, dict(env_overrides or {}), dict(policy_overrides or {}),
-                     dict(algorithm_overrides or {})) for env_id in methods for seed in seeds]
+                     dict(algorithm_overrides or {})) for seed in seeds for env_id in methods]  # seed-major:
+    # runs start in this order, so a grid stopped part-way holds every method at the same seeds
     ray = _start_ray(address, num_cpus)
     task = ray.remote(num_cpus=cpus_per_run, max_retries=0)(run_one)
     pending = {task.remote(spec): spec for spec in specs}
