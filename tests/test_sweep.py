@@ -44,6 +44,7 @@ def test_sweep_two_methods_two_seeds_on_local_ray(tmp_path, capsys):
     assert 0.0 <= low <= value <= high <= 1.0
     assert "push + grasp > grasp only" in summary["improvement"]
     assert "| PushGrasp-v0 | 2 | random (2) |" in (runs / "sweep.md").read_text()
+    assert "push + grasp > grasp only" in summary["improvement_completion"]
     assert (runs / "sweep.png").exists()
     assert "| PushGrasp-v0 | random |" in out and "| PushGrasp-v0 | 0 of 2 | 6 [6, 6] |" in out  # budget: never at 80 %
     # The tables again from the finished runs alone: nothing retrained, nothing re-evaluated.

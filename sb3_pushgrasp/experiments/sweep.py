@@ -203,6 +203,7 @@ def _aggregate(results: list[dict[str, Any]], reps: int) -> dict[str, Any]:
             scores[metric][method] = np.array([[run["evaluations"][f][metric] for f in families] for run in runs])
         table[method] = {"seeds": sorted(run["seed"] for run in runs), "families": families,
                          "episodes_per_family": runs[0]["evaluations"][families[0]]["episodes"],
+                         "episodes": {f: runs[0]["evaluations"][f]["episodes"] for f in families},
                          "per_family": {family: {} for family in families},
                          "convergence": _convergence(runs, reps)}
     for metric in METRICS:
@@ -214,7 +215,10 @@ def _aggregate(results: list[dict[str, Any]], reps: int) -> dict[str, Any]:
                     estimate = interval_estimates({method: values[:, column:column + 1]}, reps=reps)[method]
                     table[method]["per_family"][family][metric] = estimate
     improvement = probabilities_of_improvement(scores["grasp_success"], reps=reps) if scores["grasp_success"] else {}
-    return {"runs": results, "table": table, "improvement": improvement}
+    # Grasp success (the paper's metric) counts only the grasps tried: a policy that mostly pushes
+    # and grasps rarely can score well on it while clearing nothing, so completion is compared too.
+    completion = probabilities_of_improvement(scores["completion"], reps=reps) if scores["completion"] else {}
+    return {"runs": results, "table": table, "improvement": improvement, "improvement_completion": completion}
 
 
 def _convergence(runs: list[dict[str, Any]], reps: int) -> dict[str, Any]:
@@ -258,7 +262,10 @@ def format_sweep(summary: dict[str, Any]) -> str:
     lines = ["| method | seeds | families (episodes each) | grasp success | completion | action efficiency |",
              "| --- | --- | --- | --- | --- | --- |"]
     for method, row in summary["table"].items():
-        lines.append(f"| {method} | {len(row['seeds'])} | {', '.join(row['families'])} ({row['episodes_per_family']}) | "
+        episodes = row.get("episodes", {})
+        families = ", ".join(f"{f} ({episodes[f]})" if f in episodes else f for f in row["families"]) \
+            if episodes else f"{', '.join(row['families'])} ({row['episodes_per_family']})"
+        lines.append(f"| {method} | {len(row['seeds'])} | {families} | "
                      + " | ".join(format_interval(row[m]) for m in METRICS) + " |")
     lines += ["", "| method | family | grasp success | completion | action efficiency |", "| --- | --- | --- | --- | --- |"]
     for method, row in summary["table"].items():
@@ -273,8 +280,12 @@ def format_sweep(summary: dict[str, Any]) -> str:
             lines.append(f"| {method} | {speed['runs_reaching']} of {speed['runs']} | {value:.0f} [{low:.0f}, {high:.0f}] "
                          f"| {format_interval(speed['final_rolling_success'])} |")
     if summary["improvement"]:
-        lines += ["", "| comparison (grasp success) | probability of improvement [95 % CI] |", "| --- | --- |"]
-        lines += [f"| {label} | {format_interval(value, percent=False)} |" for label, value in summary["improvement"].items()]
+        completion = summary.get("improvement_completion", {})
+        lines += ["", "| comparison | probability of improvement [95 % CI]: grasp success | completion |",
+                  "| --- | --- | --- |"]
+        lines += [f"| {label} | {format_interval(value, percent=False)} | "
+                  f"{format_interval(completion[label], percent=False) if label in completion else '—'} |"
+                  for label, value in summary["improvement"].items()]
     for pending in summary.get("pending", []):
         lines.append(f"\nnot finished: {pending['env_id']} seed {pending['seed']} ({pending['log_dir']})")
     for failure in summary.get("failed", []):
