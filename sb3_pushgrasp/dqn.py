@@ -109,7 +109,8 @@ class PushGraspDQN(DQN):
 
     def _sample(self, batch_size: int) -> Any:
         """A training batch: SB3's uniform draw, whose first row is the newest transition where
-        ``train_on_newest`` (the same random numbers are drawn either way)."""
+        ``train_on_newest`` (of one env, drawn as SB3 draws envs, when there are several); the
+        same random numbers are drawn either way."""
         buffer = self.replay_buffer
         assert buffer is not None
         if not self.train_on_newest:

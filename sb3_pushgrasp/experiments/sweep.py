@@ -66,13 +66,22 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
                                 spec.policy_overrides, spec.algorithm_overrides, progress_seconds=None)
     evaluations = {}
     for scenario in spec.scenarios:
-        output = os.path.join(spec.log_dir, f"evaluation_{scenario}.json")
+        output = _evaluation_path(spec.log_dir, scenario)
         episodes = episodes_per_scene(scenario, spec.episodes)
         summary = finished_evaluation(output, model_path, spec.seed, episodes)
         if summary is None:
             summary = evaluate(model_path, spec.env_id, scenario, episodes, spec.seed, output, spec.env_overrides)
-        evaluations[scenario] = {key: summary[key] for key in (*METRICS, "episodes", "actions_per_episode")}
+        evaluations[scenario] = _kept(summary)
     return {"env_id": spec.env_id, "seed": spec.seed, "log_dir": spec.log_dir, "evaluations": evaluations}
+
+
+def _evaluation_path(run_dir: str, scenario: str) -> str:
+    return os.path.join(run_dir, f"evaluation_{scenario}.json")
+
+
+def _kept(summary: dict[str, Any]) -> dict[str, Any]:
+    """The part of an evaluation summary that the sweep's tables use."""
+    return {key: summary[key] for key in (*METRICS, "episodes", "actions_per_episode")}
 
 
 def episodes_per_scene(scenario: str, episodes: int) -> int:
@@ -262,9 +271,7 @@ def format_sweep(summary: dict[str, Any]) -> str:
     lines = ["| method | seeds | families (episodes each) | grasp success | completion | action efficiency |",
              "| --- | --- | --- | --- | --- | --- |"]
     for method, row in summary["table"].items():
-        episodes = row.get("episodes", {})
-        families = ", ".join(f"{f} ({episodes[f]})" if f in episodes else f for f in row["families"]) \
-            if episodes else f"{', '.join(row['families'])} ({row['episodes_per_family']})"
+        families = ", ".join(f"{family} ({row['episodes'][family]})" for family in row["families"])
         lines.append(f"| {method} | {len(row['seeds'])} | {families} | "
                      + " | ".join(format_interval(row[m]) for m in METRICS) + " |")
     lines += ["", "| method | family | grasp success | completion | action efficiency |", "| --- | --- | --- | --- | --- |"]
@@ -304,11 +311,10 @@ def report(methods: Sequence[str], seeds: Sequence[int], log_dir: str = os.path.
             model_path = os.path.join(run_dir, "model.zip")
             summaries = {}
             for scenario in scenarios:
-                output = os.path.join(run_dir, f"evaluation_{scenario}.json")
-                found = finished_evaluation(output, model_path, int(seed), episodes_per_scene(scenario, episodes)) \
-                    if os.path.isfile(model_path) else None
+                found = finished_evaluation(_evaluation_path(run_dir, scenario), model_path, int(seed),
+                                            episodes_per_scene(scenario, episodes)) if os.path.isfile(model_path) else None
                 if found is not None:
-                    summaries[scenario] = {key: found[key] for key in (*METRICS, "episodes", "actions_per_episode")}
+                    summaries[scenario] = _kept(found)
             if len(summaries) == len(scenarios):
                 results.append({"env_id": env_id, "seed": int(seed), "log_dir": run_dir, "evaluations": summaries})
             else:
