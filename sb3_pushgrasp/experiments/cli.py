@@ -103,14 +103,13 @@ def _sweep(args: argparse.Namespace) -> int:
 
     if args.report_only:
         summary = report(args.methods, args.seeds, args.log_dir, args.episodes, args.scenarios)
-        print(format_sweep(summary))
-        print(f"wrote {os.path.join(args.log_dir, 'sweep.md')}, sweep.json and sweep.png")
-        return 0
-    try:
-        summary = sweep(args.methods, args.seeds, args.log_dir, args.timesteps, args.profile, args.config, args.episodes,
-                        args.scenarios, args.cpus_per_run, args.num_cpus, args.address, args.progress_seconds)
-    except KeyboardInterrupt:
-        return 130
+    else:
+        try:
+            summary = sweep(args.methods, args.seeds, args.log_dir, args.timesteps, args.profile, args.config,
+                            args.episodes, args.scenarios, args.cpus_per_run, args.num_cpus, args.address,
+                            args.progress_seconds)
+        except KeyboardInterrupt:
+            return 130
     print(format_sweep(summary))
     print(f"wrote {os.path.join(args.log_dir, 'sweep.md')}, sweep.json and sweep.png")
     return 1 if summary["failed"] else 0

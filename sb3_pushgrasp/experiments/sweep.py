@@ -253,14 +253,10 @@ def _convergence(runs: list[dict[str, Any]], reps: int) -> dict[str, Any]:
 def _budget(log_dir: str) -> int:
     """Actions a run was trained for (its run.json), or the rows of its actions.csv."""
     from sb3_pushgrasp.experiments.plot import read_actions
+    from sb3_pushgrasp.experiments.train import read_run_file
 
-    path = os.path.join(log_dir, "run.json")
-    if os.path.isfile(path):
-        with open(path, encoding="utf-8") as handle:
-            timesteps = json.load(handle).get("timesteps")
-        if timesteps:
-            return int(timesteps)
-    return len(read_actions(log_dir))
+    timesteps = (read_run_file(os.path.join(log_dir, "model.zip")) or {}).get("timesteps")
+    return int(timesteps) if timesteps else len(read_actions(log_dir))
 
 
 def format_sweep(summary: dict[str, Any]) -> str:
