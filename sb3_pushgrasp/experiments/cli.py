@@ -115,6 +115,15 @@ def _sweep(args: argparse.Namespace) -> int:
     return 1 if summary["failed"] else 0
 
 
+def _ship(args: argparse.Namespace) -> int:
+    from sb3_pushgrasp.experiments.ship import format_candidates, ship
+
+    run = ship(args.run_dirs, args.output, args.env_id)
+    print(format_candidates(run))
+    print(f"shipped {run['selected_by']['source']} (seed {run['seed']}) as {args.output or 'the package model'}")
+    return 0
+
+
 def _plot(args: argparse.Namespace) -> int:
     from sb3_pushgrasp.experiments.plot import plot_runs
 
@@ -190,6 +199,10 @@ DESCRIPTIONS = {
              "paper's three comparisons), sweep.json and sweep.png. An evaluation already written for the same model "
              "is reused; --report-only trains nothing and reports the finished runs. Needs the sweep extra (Ray, "
              "rliable).",
+    "ship": "Make the best of several finished runs the package's model (what evaluate, visualize, generalization "
+            "and record use without --model): the run with the highest final rolling grasp success in training "
+            "(last 200 grasp attempts of its actions.csv; ties: earlier first step at 80 %, then lower seed), never "
+            "an evaluation. Copies its model.zip and writes its run.json beside it with the candidates' scores.",
     "actions": "What each run did, block by block, from its actions.csv: grasp attempts and their success, the "
                "share of pushes and of rewarded pushes, and how often a grasp that just failed is repeated as it "
                "was (a policy stuck on one spot).",
@@ -298,6 +311,12 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--report-only", action="store_true",
                        help="no training: the tables of the runs already trained and evaluated, the others listed")
     sweep.set_defaults(handler=_sweep)
+
+    ship = command("ship", "make the best finished run (by training-time grasp success) the package's model")
+    ship.add_argument("run_dirs", nargs="+", help="finished run folders (model.zip, run.json, actions.csv)")
+    ship.add_argument("--env-id", default="PushGrasp-v0", help="every run must have trained this env (default: PushGrasp-v0)")
+    ship.add_argument("--output", help="model .zip to write, run.json beside it (default: the package's shipped model)")
+    ship.set_defaults(handler=_ship)
 
     plot = command("plot", "training curves from run folders -> PNG")
     plot.add_argument("log_dirs", nargs="+", help="run folders holding actions.csv")
