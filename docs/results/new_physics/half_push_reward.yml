@@ -3,7 +3,9 @@
 # (0.3/0.5/0.7 -> 0.15/0.25/0.35). Under the paper's values a push that moves one object far
 # enough earns 0.7 every time, and pushing forever is worth 0.7 / (1 - 0.6) = 1.75, more than one
 # sure grasp (+1): the seed-0 model pushes a lone cube until the episode ends
-# (docs/results/new_physics/README.md). Halved, pushing forever is worth 0.35 / 0.4 = 0.875 < 1.
+# (docs/results/new_physics/README.md). Halved, pushing forever is worth 0.35 / 0.4 = 0.875 < 1,
+# and in clutter a grasp that succeeds with probability p beats the best push once 2p - 1 > 0.35,
+# p > 0.675 (against p > 0.85 with the paper's values): the trap is smaller, not gone.
 PushGrasp-v0:
   n_timesteps: 3000
   policy: PushGraspPolicy
