@@ -503,7 +503,10 @@ def test_actions_table_counts_grasps_pushes_and_repeated_failures(tmp_path, caps
     assert first["repeat_after_failed_grasp"] == 1 / 3 and first["rewarded_push_share"] is None
     assert (second["first"], second["last"], second["grasps"], second["rewarded_push_share"]) == (4, 6, 1, 0.5)
     assert second["repeat_after_failed_grasp"] == 0.0
-    assert main(["actions", str(tmp_path), "--block", "3"]) == 0
+    assert main(["actions", str(tmp_path), "--block", "3", "--plot", str(tmp_path / "blocks.png")]) == 0
     assert "| 1–3 | 3 | 33% | 0% | — | 33% |" in capsys.readouterr().out
+    import cv2
+
+    assert cv2.imread(str(tmp_path / "blocks.png")).shape == (400, 1100, 3)  # two panels, 11 x 4 in at 100 dpi
     with pytest.raises(ValueError, match="block must be >= 1"):
         action_blocks(rows, block=0)

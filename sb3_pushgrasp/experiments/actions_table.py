@@ -8,12 +8,18 @@ that keeps pushing, long before the rolling success says why it is low.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from typing import Any
 
-from sb3_pushgrasp.experiments.plot import read_actions
+import numpy as np
 
-__all__ = ["action_blocks", "format_action_blocks"]
+from sb3_pushgrasp.experiments.plot import read_actions, run_label
+
+__all__ = ["action_blocks", "format_action_blocks", "plot_action_blocks"]
+
+
+LINE_STYLES = ("-", "--", ":", "-.")
 
 
 def _same_action(a: dict[str, str], b: dict[str, str]) -> bool:
@@ -58,3 +64,45 @@ def format_action_blocks(log_dir: str, block: int = 250) -> str:
                      f"{_percent(entry['push_share'])} | {_percent(entry['rewarded_push_share'])} | "
                      f"{_percent(entry['repeat_after_failed_grasp'])} |")
     return "\n".join(lines)
+
+
+def _run_name(log_dir: str) -> str:
+    """``<env id> seed <s>`` from the run's ``run.json``, else the folder's name."""
+    from sb3_pushgrasp.experiments.train import read_run_file
+
+    seed = (read_run_file(os.path.join(log_dir, "model.zip")) or {}).get("seed")
+    label = run_label(log_dir)
+    return label if seed is None else f"{label} seed {seed}"
+
+
+def plot_action_blocks(log_dirs: Sequence[str], output: str, block: int = 250) -> str:
+    """One PNG, two panels over training steps: the share of actions that were pushes, and grasp
+    success, per ``block`` actions (a point at each block's last step), one line per run; runs of
+    one env id share a colour."""
+    from sb3_pushgrasp.experiments.figures import pyplot
+
+    plt = pyplot()
+    figure, (pushes, grasps) = plt.subplots(1, 2, figsize=(11, 4), dpi=100)
+    colours: dict[str, str] = {}
+    runs_drawn: dict[str, int] = {}
+    for log_dir in log_dirs:
+        blocks = action_blocks(read_actions(log_dir), block)
+        ends = [entry["last"] for entry in blocks]
+        label = run_label(log_dir)
+        style = {"color": colours.setdefault(label, f"C{len(colours)}"), "marker": "o", "ms": 3,
+                 "ls": LINE_STYLES[runs_drawn.get(label, 0) % len(LINE_STYLES)], "label": _run_name(log_dir)}
+        runs_drawn[label] = runs_drawn.get(label, 0) + 1
+        pushes.plot(ends, [100 * entry["push_share"] for entry in blocks], **style)
+        success = [np.nan if entry["grasp_success"] is None else 100 * entry["grasp_success"] for entry in blocks]
+        grasps.plot(ends, success, **style)
+    for axis, name in ((pushes, "pushes, share of actions (%)"), (grasps, "grasp success (%)")):
+        axis.set_xlabel("training step (actions)")
+        axis.set_ylabel(name)
+        axis.set_ylim(0, 100)
+        axis.grid(alpha=0.3)
+        axis.set_title(f"{name.split(',')[0].split(' (')[0].capitalize()} per {block} actions")
+    grasps.legend(loc="upper left", fontsize=8)
+    figure.tight_layout()
+    figure.savefig(output)
+    plt.close(figure)
+    return output

@@ -132,9 +132,11 @@ def _plot(args: argparse.Namespace) -> int:
 
 
 def _actions(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.actions_table import format_action_blocks
+    from sb3_pushgrasp.experiments.actions_table import format_action_blocks, plot_action_blocks
 
     print("\n\n".join(format_action_blocks(log_dir, args.block) for log_dir in args.log_dirs))
+    if args.plot:
+        print(f"wrote {plot_action_blocks(args.log_dirs, args.plot, args.block)}")
     return 0
 
 
@@ -205,7 +207,7 @@ DESCRIPTIONS = {
             "an evaluation. Copies its model.zip and writes its run.json beside it with the candidates' scores.",
     "actions": "What each run did, block by block, from its actions.csv: grasp attempts and their success, the "
                "share of pushes and of rewarded pushes, and how often a grasp that just failed is repeated as it "
-               "was (a policy stuck on one spot).",
+               "was (a policy stuck on one spot). --plot draws the push share and grasp success per block.",
     "visualize": "One scene seen from above: colour heightmap, height map, push and grasp Q maps (max over "
                  "rotations), with the chosen action drawn as it is executed.",
     "record": "An MP4 of the greedy policy clearing one scene: the arm seen obliquely every 0.1 s of simulated "
@@ -327,6 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
     actions = command("actions", "what runs did, per block of actions -> Markdown table")
     actions.add_argument("log_dirs", nargs="+", help="run folders holding actions.csv")
     actions.add_argument("--block", type=int, default=250, help="actions per row (default: 250)")
+    actions.add_argument("--plot", metavar="PNG", help="also draw push share and grasp success per block, one line per run")
     actions.set_defaults(handler=_actions)
 
     visualize = command("visualize", "one scene with its push and grasp Q maps -> PNG")

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["grasp_curve", "plot_runs", "read_actions"]
+__all__ = ["grasp_curve", "plot_runs", "read_actions", "run_label"]
 
 
 def read_actions(log_dir: str) -> list[dict[str, str]]:
@@ -44,7 +44,7 @@ def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: S
     plt = pyplot()
     groups: dict[str, list[str]] = {}
     for index, log_dir in enumerate(log_dirs):
-        label = labels[index] if labels else _run_label(log_dir)
+        label = labels[index] if labels else run_label(log_dir)
         groups.setdefault(label, []).append(log_dir)
     figure, axis = plt.subplots(figsize=(7, 4), dpi=100)
     for label, folders in groups.items():
@@ -66,7 +66,7 @@ def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: S
     return output
 
 
-def _run_label(log_dir: str) -> str:
+def run_label(log_dir: str) -> str:
     """The env id in the run folder's ``run.json``, else the folder's name."""
     from sb3_pushgrasp.experiments.train import read_run_file
 
