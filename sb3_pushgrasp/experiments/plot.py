@@ -59,7 +59,7 @@ def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: S
     axis.set_ylim(0, 100)
     axis.grid(alpha=0.3)
     axis.set_title(title)
-    axis.legend(loc="lower right", fontsize=8)
+    axis.legend(loc="upper left", fontsize=8)  # the curves start low: the upper left is free
     figure.tight_layout()
     figure.savefig(output)
     plt.close(figure)
