@@ -2,7 +2,7 @@
 
     .venv/bin/python docs/results/new_physics/collect.py [runs/sweep] [docs/results/new_physics]
 
-For each ``<env id>/seed_<s>`` run folder: ``actions.csv``, ``monitor.csv``, ``run.json`` and each
+For each finished ``<env id>/seed_<s>`` run folder (one holding its final ``model.zip``): ``actions.csv``, ``monitor.csv``, ``run.json`` and each
 ``evaluation_<family>.json`` (every path in it, the model's and the scene files', written relative
 to the repository). Models and
 checkpoints stay behind (not in git). Prints what it copied.
@@ -33,7 +33,7 @@ def relative_paths(value):
 
 def collect(source: Path, destination: Path) -> list[str]:
     copied = []
-    for run in sorted(source.glob("*/seed_*")):
+    for run in sorted(path.parent for path in source.glob("*/seed_*/model.zip")):
         target = destination / run.relative_to(source)
         target.mkdir(parents=True, exist_ok=True)
         for name in SMALL_FILES:
