@@ -40,3 +40,20 @@ def test_evaluate_and_visualize_default_to_the_shipped_model(tmp_path):
     assert json.loads((tmp_path / "e.json").read_text())["model"] == shipped_model()
     assert main(["visualize", "--output", str(tmp_path / "q.png")]) == 0
     assert cv2.imread(str(tmp_path / "q.png")).shape[1] == round(4 * 4.6 * 90)  # colour, height, push Q, grasp Q
+
+
+def test_shipped_model_is_the_best_of_three_seeds_by_training_success():
+    """Issue 12: the shipped model is the best PushGrasp-v0 run of at least three seeds, chosen by
+    `sb3-pushgrasp ship` from the training logs alone."""
+    import json
+
+    from sb3_pushgrasp.experiments.ship import SELECTION_RULE
+    from sb3_pushgrasp.experiments.shipped import SHIPPED_MODEL
+
+    run = json.loads((SHIPPED_MODEL.parent / "run.json").read_text(encoding="utf-8"))
+    selection = run["selected_by"]
+    candidates = selection["candidates"]
+    assert run["env_id"] == "PushGrasp-v0" and selection["rule"] == SELECTION_RULE
+    assert len({c["seed"] for c in candidates}) >= 3 and candidates[0]["seed"] == run["seed"]
+    finals = [c["final_rolling_success"] for c in candidates]
+    assert finals == sorted(finals, reverse=True)
