@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 
 import pytest
@@ -49,6 +50,9 @@ def test_ship_copies_the_run_with_the_best_training_success(two_runs, tmp_path, 
         write_training_log(seeds[1 - better], successes=80)
         assert main(["ship", *map(str, seeds), "--output", str(output)]) == 0
         assert output.read_bytes() == (seeds[better] / "model.zip").read_bytes()
+        umask = os.umask(0)
+        os.umask(umask)
+        assert output.stat().st_mode & 0o777 == 0o666 & ~umask  # as any new file, not mkstemp's 0600
         run = json.loads((output.parent / "run.json").read_text())
         assert run["seed"] == better and run["env_id"] == "PushGrasp-v0"
         assert [c["final_rolling_success"] for c in run["selected_by"]["candidates"]] == [0.6, 0.4]

@@ -13,6 +13,8 @@ import json
 import os
 import shutil
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -72,12 +74,17 @@ def choose_run(run_dirs: list[str], env_id: str = "PushGrasp-v0") -> tuple[dict[
     return ranked[0], ranked
 
 
-def _copy_atomic(source: str, destination: Path) -> None:
-    """Copy so that an interrupted copy leaves the old file whole."""
+@contextmanager
+def _replacing(destination: Path) -> Iterator[str]:
+    """A temporary path beside ``destination`` to write, moved over it at the end: an interrupted
+    write leaves the old file whole. The file gets the usual permissions (mkstemp's are 0600)."""
     handle, temporary = tempfile.mkstemp(dir=destination.parent, prefix=f".{destination.name}.")
     os.close(handle)
     try:
-        shutil.copyfile(source, temporary)
+        yield temporary
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)
         os.replace(temporary, destination)
     finally:
         if os.path.exists(temporary):
@@ -104,12 +111,10 @@ def ship(run_dirs: list[str], destination: str | None = None, env_id: str = "Pus
                         "steps_to_threshold": c["steps_to_threshold"]} for c in ranked],
     }
     run["made_by"] = made_by or " ".join(["sb3-pushgrasp ship", *map(_shown, run_dirs), "--env-id", env_id])
-    _copy_atomic(os.path.join(chosen["run_dir"], "model.zip"), target)
-    run_file = target.parent / "run.json"
-    with tempfile.NamedTemporaryFile("w", dir=target.parent, suffix=".json", delete=False, encoding="utf-8") as handle:
-        json.dump(run, handle, indent=2)
-        handle.write("\n")
-    os.replace(handle.name, run_file)
+    with _replacing(target) as temporary:
+        shutil.copyfile(os.path.join(chosen["run_dir"], "model.zip"), temporary)
+    with _replacing(target.parent / "run.json") as temporary:
+        Path(temporary).write_text(json.dumps(run, indent=2) + "\n", encoding="utf-8")
     return run
 
 
