@@ -66,13 +66,11 @@ def format_action_blocks(log_dir: str, block: int = 250) -> str:
     return "\n".join(lines)
 
 
-def _run_name(log_dir: str) -> str:
-    """``<env id> seed <s>`` from the run's ``run.json``, else the folder's name."""
+def _seed(log_dir: str) -> Any:
+    """The seed in the run's ``run.json``, or None."""
     from sb3_pushgrasp.experiments.train import read_run_file
 
-    seed = (read_run_file(os.path.join(log_dir, "model.zip")) or {}).get("seed")
-    label = run_label(log_dir)
-    return label if seed is None else f"{label} seed {seed}"
+    return (read_run_file(os.path.join(log_dir, "model.zip")) or {}).get("seed")
 
 
 def plot_action_blocks(log_dirs: Sequence[str], output: str, block: int = 250) -> str:
@@ -88,19 +86,21 @@ def plot_action_blocks(log_dirs: Sequence[str], output: str, block: int = 250) -
     for log_dir in log_dirs:
         blocks = action_blocks(read_actions(log_dir), block)
         ends = [entry["last"] for entry in blocks]
-        label = run_label(log_dir)
+        label, seed = run_label(log_dir), _seed(log_dir)
         style = {"color": colours.setdefault(label, f"C{len(colours)}"), "marker": "o", "ms": 3,
-                 "ls": LINE_STYLES[runs_drawn.get(label, 0) % len(LINE_STYLES)], "label": _run_name(log_dir)}
+                 "ls": LINE_STYLES[runs_drawn.get(label, 0) % len(LINE_STYLES)],
+                 "label": label if seed is None else f"{label} seed {seed}"}
         runs_drawn[label] = runs_drawn.get(label, 0) + 1
         pushes.plot(ends, [100 * entry["push_share"] for entry in blocks], **style)
         success = [np.nan if entry["grasp_success"] is None else 100 * entry["grasp_success"] for entry in blocks]
         grasps.plot(ends, success, **style)
-    for axis, name in ((pushes, "pushes, share of actions (%)"), (grasps, "grasp success (%)")):
+    for axis, title, ylabel in ((pushes, "Pushes", "pushes, share of actions (%)"),
+                                (grasps, "Grasp success", "grasp success (%)")):
         axis.set_xlabel("training step (actions)")
-        axis.set_ylabel(name)
+        axis.set_ylabel(ylabel)
         axis.set_ylim(0, 100)
         axis.grid(alpha=0.3)
-        axis.set_title(f"{name.split(',')[0].split(' (')[0].capitalize()} per {block} actions")
+        axis.set_title(f"{title} per {block} actions")
     grasps.legend(loc="upper left", fontsize=8)
     figure.tight_layout()
     figure.savefig(output)
