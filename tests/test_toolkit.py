@@ -510,3 +510,14 @@ def test_actions_table_counts_grasps_pushes_and_repeated_failures(tmp_path, caps
     assert cv2.imread(str(tmp_path / "blocks.png")).shape == (400, 1100, 3)  # two panels, 11 x 4 in at 100 dpi
     with pytest.raises(ValueError, match="block must be >= 1"):
         action_blocks(rows, block=0)
+
+
+def test_band_is_dotted_until_every_seed_has_a_full_window():
+    from sb3_pushgrasp.experiments.plot import _first_full_window_step
+
+    rate = np.zeros(4)
+    seed_a = (np.array([1.0, 3.0, 5.0, 7.0]), rate)  # grasp attempts at these training steps
+    seed_b = (np.array([2.0, 4.0, 6.0]), rate[:3])
+    assert _first_full_window_step([seed_a, seed_b], window=3) == 6.0  # seed b's third attempt
+    assert _first_full_window_step([seed_a, seed_b], window=4) == 7.0  # seed a's fourth attempt (seed b never fills 4: at most its last step, 6)
+    assert _first_full_window_step([seed_a, seed_b], window=5) == 7.0

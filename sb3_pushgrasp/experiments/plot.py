@@ -52,7 +52,7 @@ def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: S
         if len(curves) == 1:
             _single_curve(axis, *curves[0], label, window)
         else:
-            _band(axis, curves, f"{label} ({len(curves)} seeds)")
+            _band(axis, curves, f"{label} ({len(curves)} seeds)", window)
     axis.plot([], [], color="0.4", lw=0.8, ls=":", label=f"fewer than {window} attempts so far")
     axis.set_xlabel("training step (actions)")
     axis.set_ylabel(f"grasp success, last {window} attempts (%)")
@@ -80,11 +80,19 @@ def _single_curve(axis: Any, steps: np.ndarray, rate: np.ndarray, label: str, wi
     axis.plot(steps[:full + 1], 100 * rate[:full + 1], color=line.get_color(), lw=0.8, ls=":")
 
 
-def _band(axis: Any, curves: list[tuple[np.ndarray, np.ndarray]], label: str) -> None:
+def _first_full_window_step(curves: list[tuple[np.ndarray, np.ndarray]], window: int) -> float:
+    """The first training step at which every run's rolling window holds ``window`` attempts
+    (a run with fewer attempts in all never fills it: its last step)."""
+    return max(float(steps[min(window, len(steps)) - 1]) for steps, _ in curves if len(steps))
+
+
+def _band(axis: Any, curves: list[tuple[np.ndarray, np.ndarray]], label: str, window: int) -> None:
     from sb3_pushgrasp.experiments.stats import mean_curve_band
 
     last = max(int(steps[-1]) for steps, _ in curves if len(steps)) if any(len(s) for s, _ in curves) else 1
     grid = np.linspace(1, last, min(last, 400))
     mean, low, high = mean_curve_band(curves, grid)
-    line, = axis.plot(grid, 100 * mean, label=label)
+    dotted = int(np.searchsorted(grid, _first_full_window_step(curves, window)))  # windows not yet full
+    line, = axis.plot(grid[dotted:], 100 * mean[dotted:], label=label)
+    axis.plot(grid[:dotted + 1], 100 * mean[:dotted + 1], color=line.get_color(), lw=0.8, ls=":")
     axis.fill_between(grid, 100 * low, 100 * high, color=line.get_color(), alpha=0.25, lw=0)
