@@ -519,5 +519,5 @@ def test_band_is_dotted_until_every_seed_has_a_full_window():
     seed_a = (np.array([1.0, 3.0, 5.0, 7.0]), rate)  # grasp attempts at these training steps
     seed_b = (np.array([2.0, 4.0, 6.0]), rate[:3])
     assert _first_full_window_step([seed_a, seed_b], window=3) == 6.0  # seed b's third attempt
-    assert _first_full_window_step([seed_a, seed_b], window=4) == 7.0  # seed a's fourth attempt (seed b never fills 4: at most its last step, 6)
+    assert _first_full_window_step([seed_a, seed_b], window=4) == 7.0  # seed a's fourth attempt (seed b: 6)
     assert _first_full_window_step([seed_a, seed_b], window=5) == 7.0

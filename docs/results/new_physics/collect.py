@@ -2,10 +2,10 @@
 
     .venv/bin/python docs/results/new_physics/collect.py [runs/sweep] [docs/results/new_physics]
 
-For each finished ``<env id>/seed_<s>`` run folder (one holding its final ``model.zip``): ``actions.csv``, ``monitor.csv``, ``run.json`` and each
-``evaluation_<family>.json`` (every path in it, the model's and the scene files', written relative
-to the repository). Models and
-checkpoints stay behind (not in git). Prints what it copied.
+For each finished ``<env id>/seed_<s>`` run folder (one holding its final ``model.zip``):
+``actions.csv``, ``monitor.csv``, ``run.json`` and each ``evaluation_<family>.json`` (every path in
+it, the model's and the scene files', written relative to the repository). Models and checkpoints
+stay behind (not in git). Prints what it copied.
 """
 
 from __future__ import annotations
