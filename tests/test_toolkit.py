@@ -521,3 +521,4 @@ def test_band_is_dotted_until_every_seed_has_a_full_window():
     assert _first_full_window_step([seed_a, seed_b], window=3) == 6.0  # seed b's third attempt
     assert _first_full_window_step([seed_a, seed_b], window=4) == 7.0  # seed a's fourth attempt (seed b: 6)
     assert _first_full_window_step([seed_a, seed_b], window=5) == 7.0
+    assert _first_full_window_step([(np.zeros(0), np.zeros(0))] * 2, window=3) == 1.0  # no grasp yet in any run

@@ -82,8 +82,8 @@ def _single_curve(axis: Any, steps: np.ndarray, rate: np.ndarray, label: str, wi
 
 def _first_full_window_step(curves: list[tuple[np.ndarray, np.ndarray]], window: int) -> float:
     """The first training step at which every run's rolling window holds ``window`` attempts
-    (a run with fewer attempts in all never fills it: its last step)."""
-    return max(float(steps[min(window, len(steps)) - 1]) for steps, _ in curves if len(steps))
+    (a run with fewer attempts in all never fills it: its last step; 1 where no run has one)."""
+    return max((float(steps[min(window, len(steps)) - 1]) for steps, _ in curves if len(steps)), default=1.0)
 
 
 def _band(axis: Any, curves: list[tuple[np.ndarray, np.ndarray]], label: str, window: int) -> None:
