@@ -44,3 +44,16 @@ def test_mean_curve_band_over_runs():
 def test_bad_scores_are_named():
     with pytest.raises(ValueError, match="scores of 'x' must be a finite"):
         interval_estimates({"x": np.array([np.nan])})
+
+
+def test_intervals_are_reproducible_and_independent_of_the_other_methods():
+    rng = np.random.default_rng(1)
+    scores = {"a": rng.uniform(size=(3, 4)), "b": rng.uniform(size=(2, 4))}
+    first = interval_estimates(scores, reps=500)
+    assert interval_estimates(scores, reps=500) == first  # rliable draws from NumPy's global generator
+    assert interval_estimates({"a": scores["a"]}, reps=500)["a"] == first["a"]
+    assert interval_estimates(scores, reps=500, seed=1)["a"] != first["a"]
+    state = np.random.get_state()[1].copy()
+    pair = {"PushGrasp-v0": scores["a"], "GraspOnly-v0": rng.uniform(size=(3, 4))}
+    assert probabilities_of_improvement(pair, reps=500) == probabilities_of_improvement(pair, reps=500)
+    assert (np.random.get_state()[1] == state).all()  # the global generator is put back

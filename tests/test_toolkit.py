@@ -522,3 +522,13 @@ def test_band_is_dotted_until_every_seed_has_a_full_window():
     assert _first_full_window_step([seed_a, seed_b], window=4) == 7.0  # seed a's fourth attempt (seed b: 6)
     assert _first_full_window_step([seed_a, seed_b], window=5) == 7.0
     assert _first_full_window_step([(np.zeros(0), np.zeros(0))] * 2, window=3) == 1.0  # no grasp yet in any run
+
+
+def test_each_method_keeps_its_colour_across_figures():
+    from sb3_pushgrasp.experiments.figures import label_colour
+
+    actions_figure, sweep_figure = {}, {}
+    assert [label_colour(name, actions_figure) for name in ("GraspOnly-v0", "my run", "PushGrasp-v0", "other")] == [
+        "C2", "C4", "C0", "C5"]
+    assert label_colour("PushGrasp-v0", sweep_figure) == "C0" and label_colour("GraspOnly-v0", sweep_figure) == "C2"
+    assert label_colour("my run", actions_figure) == "C4"  # remembered within a figure

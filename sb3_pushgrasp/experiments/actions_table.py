@@ -77,7 +77,7 @@ def plot_action_blocks(log_dirs: Sequence[str], output: str, block: int = 250) -
     """One PNG, two panels over training steps: the share of actions that were pushes, and grasp
     success, per ``block`` actions (a point at each block's last step), one line per run; runs of
     one env id share a colour."""
-    from sb3_pushgrasp.experiments.figures import pyplot
+    from sb3_pushgrasp.experiments.figures import label_colour, pyplot
 
     plt = pyplot()
     figure, (pushes, grasps) = plt.subplots(1, 2, figsize=(11, 4), dpi=100)
@@ -87,7 +87,7 @@ def plot_action_blocks(log_dirs: Sequence[str], output: str, block: int = 250) -
         blocks = action_blocks(read_actions(log_dir), block)
         ends = [entry["last"] for entry in blocks]
         label, seed = run_label(log_dir), _seed(log_dir)
-        style = {"color": colours.setdefault(label, f"C{len(colours)}"), "marker": "o", "ms": 3,
+        style = {"color": label_colour(label, colours), "marker": "o", "ms": 3,
                  "ls": LINE_STYLES[runs_drawn.get(label, 0) % len(LINE_STYLES)],
                  "label": label if seed is None else f"{label} seed {seed}"}
         runs_drawn[label] = runs_drawn.get(label, 0) + 1

@@ -18,9 +18,21 @@ import numpy as np
 from sb3_pushgrasp.experiments.topdown import FINGER_OPENING
 from sb3_pushgrasp.vision.heightmap import WorkspaceBounds
 
-__all__ = ["draw_world_action", "figure_to_rgb", "pyplot", "top_down_map"]
+__all__ = ["draw_world_action", "figure_to_rgb", "label_colour", "pyplot", "top_down_map"]
 
 ACTION_COLOR = "#ff2020"
+METHOD_COLOURS = {  # the four methods of Fig. 5 look the same in every figure
+    "PushGrasp-v0": "C0", "PushGraspSingleView-v0": "C1", "GraspOnly-v0": "C2", "PushGraspSingleReward-v0": "C3",
+}
+
+
+def label_colour(label: str, assigned: dict[str, str]) -> str:
+    """The colour of a curve's label: a Fig. 5 env id's own colour, else the next unused of
+    matplotlib's cycle (``C4``, ``C5``, ...), remembered in ``assigned`` for the figure's next curves."""
+    if label not in assigned:
+        others = sum(name not in METHOD_COLOURS for name in assigned)
+        assigned[label] = METHOD_COLOURS.get(label, f"C{len(METHOD_COLOURS) + others}")
+    return assigned[label]
 
 
 def pyplot() -> Any:

@@ -39,7 +39,7 @@ def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: S
     """One PNG of rolling grasp success versus training step (action). Runs that share a label
     (the seeds of one method; by default the env id in each run's ``run.json``, else the folder
     name) are drawn as their mean with a shaded 95 % bootstrap band over runs, one colour per label."""
-    from sb3_pushgrasp.experiments.figures import pyplot
+    from sb3_pushgrasp.experiments.figures import label_colour, pyplot
 
     plt = pyplot()
     groups: dict[str, list[str]] = {}
@@ -47,12 +47,14 @@ def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: S
         label = labels[index] if labels else run_label(log_dir)
         groups.setdefault(label, []).append(log_dir)
     figure, axis = plt.subplots(figsize=(7, 4), dpi=100)
+    colours: dict[str, str] = {}
     for label, folders in groups.items():
         curves = [grasp_curve(read_actions(folder), window) for folder in folders]
+        colour = label_colour(label, colours)
         if len(curves) == 1:
-            _single_curve(axis, *curves[0], label, window)
+            _single_curve(axis, *curves[0], label, window, colour)
         else:
-            _band(axis, curves, f"{label} ({len(curves)} seeds)", window)
+            _band(axis, curves, f"{label} ({len(curves)} seeds)", window, colour)
     axis.plot([], [], color="0.4", lw=0.8, ls=":", label=f"fewer than {window} attempts so far")
     axis.set_xlabel("training step (actions)")
     axis.set_ylabel(f"grasp success, last {window} attempts (%)")
@@ -74,10 +76,10 @@ def run_label(log_dir: str) -> str:
     return str(record.get("env_id", os.path.basename(os.path.normpath(log_dir))))
 
 
-def _single_curve(axis: Any, steps: np.ndarray, rate: np.ndarray, label: str, window: int) -> None:
+def _single_curve(axis: Any, steps: np.ndarray, rate: np.ndarray, label: str, window: int, colour: str) -> None:
     full = min(window - 1, len(steps))  # before this many attempts the window is not yet full
-    line, = axis.plot(steps[full:], 100 * rate[full:], label=label)
-    axis.plot(steps[:full + 1], 100 * rate[:full + 1], color=line.get_color(), lw=0.8, ls=":")
+    axis.plot(steps[full:], 100 * rate[full:], color=colour, label=label)
+    axis.plot(steps[:full + 1], 100 * rate[:full + 1], color=colour, lw=0.8, ls=":")
 
 
 def _first_full_window_step(curves: list[tuple[np.ndarray, np.ndarray]], window: int) -> float:
@@ -86,13 +88,13 @@ def _first_full_window_step(curves: list[tuple[np.ndarray, np.ndarray]], window:
     return max((float(steps[min(window, len(steps)) - 1]) for steps, _ in curves if len(steps)), default=1.0)
 
 
-def _band(axis: Any, curves: list[tuple[np.ndarray, np.ndarray]], label: str, window: int) -> None:
+def _band(axis: Any, curves: list[tuple[np.ndarray, np.ndarray]], label: str, window: int, colour: str) -> None:
     from sb3_pushgrasp.experiments.stats import mean_curve_band
 
     last = max(int(steps[-1]) for steps, _ in curves if len(steps)) if any(len(s) for s, _ in curves) else 1
     grid = np.linspace(1, last, min(last, 400))
     mean, low, high = mean_curve_band(curves, grid)
     dotted = int(np.searchsorted(grid, _first_full_window_step(curves, window)))  # windows not yet full
-    line, = axis.plot(grid[dotted:], 100 * mean[dotted:], label=label)
-    axis.plot(grid[:dotted + 1], 100 * mean[:dotted + 1], color=line.get_color(), lw=0.8, ls=":")
-    axis.fill_between(grid, 100 * low, 100 * high, color=line.get_color(), alpha=0.25, lw=0)
+    axis.plot(grid[dotted:], 100 * mean[dotted:], color=colour, label=label)
+    axis.plot(grid[:dotted + 1], 100 * mean[:dotted + 1], color=colour, lw=0.8, ls=":")
+    axis.fill_between(grid, 100 * low, 100 * high, color=colour, alpha=0.25, lw=0)

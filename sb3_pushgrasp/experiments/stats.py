@@ -25,11 +25,19 @@ PAPER_COMPARISONS = (
 DEFAULT_REPS = 2000  # bootstrap resamples: 95 % bounds stable to about 0.01 on scores in [0, 1]
 
 
-def _bootstrap(library: Any, scores: Any, func: Any, **kwargs: Any) -> tuple[Any, Any]:
-    """rliable's ``get_interval_estimates``, without arch's notice that ``random_state`` is deprecated."""
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="random_state is deprecated", category=FutureWarning)
-        return library.get_interval_estimates(scores, func, **kwargs)
+def _bootstrap(library: Any, scores: Any, func: Any, seed: int, **kwargs: Any) -> tuple[Any, Any]:
+    """rliable's ``get_interval_estimates``, reproducible: its stratified bootstrap draws from
+    NumPy's global generator whatever ``random_state`` says, so that generator is seeded with
+    ``seed`` for the call and put back afterwards. Without arch's notice that ``random_state`` is
+    deprecated."""
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="random_state is deprecated", category=FutureWarning)
+            return library.get_interval_estimates(scores, func, random_state=np.random.RandomState(seed), **kwargs)
+    finally:
+        np.random.set_state(saved)
 
 
 def _rliable() -> tuple[Any, Any]:
@@ -55,14 +63,15 @@ def _check(scores: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
 def interval_estimates(scores: Mapping[str, np.ndarray], reps: int = DEFAULT_REPS, seed: int = 0,
                        confidence: float = 0.95) -> dict[str, tuple[float, float, float]]:
     """``{method: (IQM, low, high)}``: the interquartile mean over every run and task, and its
-    stratified-bootstrap ``confidence`` interval (percentile method, runs resampled per task)."""
+    stratified-bootstrap ``confidence`` interval (percentile method, runs resampled per task); the
+    same scores and ``seed`` give the same interval, whatever other methods are passed."""
     library, metrics = _rliable()
-    checked = _check(scores)
-    estimates, intervals = _bootstrap(
-        library, checked, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
-        confidence_interval_size=confidence, random_state=np.random.RandomState(seed))
-    return {name: (float(estimates[name][0]), float(intervals[name][0, 0]), float(intervals[name][1, 0]))
-            for name in checked}
+    results = {}
+    for name, array in _check(scores).items():  # one bootstrap each: a method's interval ignores the others
+        estimates, intervals = _bootstrap(library, {name: array}, lambda x: np.array([metrics.aggregate_iqm(x)]), seed,
+                                          reps=reps, confidence_interval_size=confidence)
+        results[name] = (float(estimates[name][0]), float(intervals[name][0, 0]), float(intervals[name][1, 0]))
+    return results
 
 
 def probabilities_of_improvement(scores: Mapping[str, np.ndarray], pairs: tuple[tuple[str, str, str], ...] = PAPER_COMPARISONS,
@@ -76,8 +85,7 @@ def probabilities_of_improvement(scores: Mapping[str, np.ndarray], pairs: tuple[
         if better not in checked or other not in checked:
             continue
         pair = {label: (checked[better], checked[other])}
-        estimate, interval = _bootstrap(library, pair, metrics.probability_of_improvement, reps=reps,
-                                        random_state=np.random.RandomState(seed))
+        estimate, interval = _bootstrap(library, pair, metrics.probability_of_improvement, seed, reps=reps)
         bounds = np.asarray(interval[label]).reshape(-1)
         results[label] = (float(estimate[label]), float(bounds[0]), float(bounds[1]))
     return results
