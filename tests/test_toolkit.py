@@ -378,12 +378,19 @@ def test_generalization_and_ablation_commands(tmp_path, capsys):
     out = tmp_path / "table.json"
     assert main(["generalization", "--model", str(run / "model.zip"), "--appearances", "2", "--output", str(out)]) == 0
     table = json.loads(out.read_text())
-    assert set(table) == {"1U+5K", "3U+3K", "5U+1K"}
+    activity = table.pop("activity")
+    assert set(table) == set(activity) == {"1U+5K", "3U+3K", "5U+1K"}
     for counts in table.values():
         assert {shape: n for shape, (_, n) in counts.items()} == {"triangle": 2, "semicircle": 2, "cylinder": 2}
         assert all(0 <= k <= n for k, n in counts.values())
+    scenes = {"1U+5K": 6, "3U+3K": 2, "5U+1K": 2}  # 6 novel appearances per group, 1, 3 or 5 per scene
+    for group, spent in activity.items():
+        assert spent["scenes"] == scenes[group] and spent["actions"] == spent["pushes"] + spent["grasps"] >= spent["scenes"]
+        assert spent["grasps"] >= sum(k for k, _ in table[group].values())  # every novel grasp was a grasp
+        assert 0 <= spent["objects_out"] <= 6 * spent["scenes"]
     printed = capsys.readouterr().out
     assert "| 1U+5K (paper, our method) | 11/30 | 14/30 | 17/30 |" in printed
+    assert "| Test group | scenes | actions per scene | pushes | grasps | objects lost |" in printed
 
     full = tmp_path / "full.yml"
     entries = yaml.safe_load(open(config))

@@ -73,14 +73,16 @@ def _evaluate(args: argparse.Namespace) -> int:
 def _generalization(args: argparse.Namespace) -> int:
     import json
 
-    from sb3_pushgrasp.experiments.generalization import format_generalization, generalization
+    from sb3_pushgrasp.experiments.generalization import format_activity, format_generalization, generalization
 
-    table = generalization(_model_path(args.model), args.appearances, args.seed, progress=True)
-    text = format_generalization(table)
-    print(text)
+    activity: dict[str, dict[str, int]] = {}
+    table = generalization(_model_path(args.model), args.appearances, args.seed, progress=True, activity=activity)
+    print(format_generalization(table))
+    print()
+    print(format_activity(activity))
     if args.output:
         with open(args.output, "w", encoding="utf-8") as handle:
-            json.dump(table, handle, indent=2)
+            json.dump({**table, "activity": activity}, handle, indent=2)
     return 0
 
 
@@ -185,7 +187,8 @@ DESCRIPTIONS = {
                 "JSON. --scenario challenging plays every file of the shipped suite --episodes times and adds a "
                 "table per file; a scene file's repeats after the first shift each object by a seeded +-3 mm.",
     "generalization": "The paper's Table I: groups 1U+5K, 3U+3K, 5U+1K, each novel shape (triangle, semicircle, "
-                      "cylinder) appearing --appearances times per group, printed beside the paper's numbers.",
+                      "cylinder) appearing --appearances times per group, printed beside the paper's numbers, then "
+                      "how each group's scenes were spent: actions, pushes, grasps and objects lost per scene.",
     "ablation": "The paper's Fig. 5: trains and evaluates the four methods (or those named) in "
                 "<log-dir>/<env id>; writes ablation.md (beside the paper's 83.5 / 76.1 / 57.3 / 78.5, with each "
                 "method's final rolling success and first step at 80 %) and ablation.png. A finished run of the same "
@@ -276,7 +279,8 @@ def build_parser() -> argparse.ArgumentParser:
     general.add_argument("--appearances", type=int, default=30,
                          help="appearances of each novel shape per group (default: 30, the paper's)")
     general.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: 0)")
-    general.add_argument("--output", help="also write the counts to this JSON file")
+    general.add_argument("--output", help="also write the counts, and under 'activity' each group's actions, "
+                         "pushes, grasps and objects lost, to this JSON file")
     general.set_defaults(handler=_generalization)
 
     ablation = command("ablation", "the paper's Fig. 5: four methods, one budget")

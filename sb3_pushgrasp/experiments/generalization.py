@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["GROUPS", "NOVEL", "PAPER_TABLE", "format_generalization", "generalization", "schedule"]
+__all__ = ["GROUPS", "NOVEL", "PAPER_TABLE", "format_activity", "format_generalization", "generalization", "schedule"]
 
 NOVEL = ("triangle", "semicircle", "cylinder")
 GROUPS = ((1, 5), (3, 3), (5, 1))
@@ -29,10 +29,14 @@ def schedule(novel_per_scene: int, appearances: int) -> list[list[str]]:
 
 
 def generalization(model_path: str, appearances: int = 30, seed: int = 0,
-                   env_overrides: dict[str, Any] | None = None, progress: bool = False) -> dict[str, dict[str, list[int]]]:
+                   env_overrides: dict[str, Any] | None = None, progress: bool = False,
+                   activity: dict[str, dict[str, int]] | None = None) -> dict[str, dict[str, list[int]]]:
     """``{group: {shape: [successes, appearances]}}`` for every group of the paper.
 
     :param progress: print a line per scene.
+    :param activity: if given, filled with ``{group: {"scenes", "actions", "pushes", "grasps",
+        "objects_out"}}``, totals over the group's scenes: how the scenes were spent, which the
+        paper's table does not show.
     """
     from sb3_pushgrasp.experiments.evaluate import EVAL_SEED_OFFSET, env_settings, load_model
     from sb3_pushgrasp.experiments.train import make_env
@@ -51,6 +55,7 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
         for novel_count, known_count in GROUPS:
             group = f"{novel_count}U+{known_count}K"
             counts = {shape: [0, 0] for shape in NOVEL}
+            spent = {"scenes": 0, "actions": 0, "pushes": 0, "grasps": 0, "objects_out": 0}
             scenes = schedule(novel_count, appearances)
             for index, novel_shapes in enumerate(scenes):
                 shapes = novel_shapes + [known[int(k)] for k in rng.integers(len(known), size=known_count)]
@@ -62,15 +67,36 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
                     obs, _, terminated, truncated, info = env.step(int(action))
                     if info["grasp_success"] and info["grasped_shape"] in counts:
                         counts[info["grasped_shape"]][0] += 1
+                    _count_action(spent, info)
                     if terminated or truncated:
                         break
+                spent["scenes"] += 1
+                spent["objects_out"] += int(info["objects_out"])
                 if progress:
                     found = ", ".join(f"{shape} {k}/{n}" for shape, (k, n) in counts.items())
                     print(f"{group} scene {index + 1}/{len(scenes)}: novel shapes grasped so far {found}", flush=True)
             table[group] = counts
+            if activity is not None:
+                activity[group] = spent
     finally:
         env.close()
     return table
+
+
+def _count_action(spent: dict[str, int], info: dict[str, Any]) -> None:
+    spent["actions"] += 1
+    spent["pushes" if info["primitive"] == "push" else "grasps"] += 1
+
+
+def format_activity(activity: dict[str, dict[str, int]]) -> str:
+    """Markdown table: actions, pushes, grasps and objects lost per scene of each group."""
+    lines = ["| Test group | scenes | actions per scene | pushes | grasps | objects lost |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for group, spent in activity.items():
+        per_scene = {key: spent[key] / max(spent["scenes"], 1) for key in ("actions", "pushes", "grasps", "objects_out")}
+        lines.append(f"| {group} | {spent['scenes']} | {per_scene['actions']:.1f} | {per_scene['pushes']:.1f} "
+                     f"| {per_scene['grasps']:.1f} | {per_scene['objects_out']:.1f} |")
+    return "\n".join(lines)
 
 
 def format_generalization(table: dict[str, dict[str, list[int]]]) -> str:
