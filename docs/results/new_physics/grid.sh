@@ -15,3 +15,6 @@ while pgrep -f "sb3-pushgrasp sweep" > /dev/null; do sleep 30; done  # one sweep
 docs/results/new_physics/lone_cube.sh
 .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 --seeds 0 1 2 \
     --config docs/results/new_physics/half_push_reward.yml --log-dir runs/sweep_half_push
+# Then more seeds where the machine allows: seed 2 of single view and single reward (the issue asks at least 2).
+.venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGraspSingleView-v0 PushGraspSingleReward-v0 --seeds 2
+.venv/bin/sb3-pushgrasp sweep $COMMON --seeds 0 1 2 --report-only
