@@ -2,7 +2,8 @@
 # Issue 12's grid on the new physics: the four methods at seed 0, then seeds 1 and 2 of PushGrasp-v0
 # and GraspOnly-v0 (the issue asks three seeds of these), then seed 1 of the other two, then the
 # tables of everything finished and each run on a lone cube (lone_cube.sh); then, beyond the paper, PushGrasp-v0 with halved push rewards
-# (half_push_reward.yml) at seeds 0-2 into runs/sweep_half_push. Finished runs and
+# (half_push_reward.yml) at seeds 0-2 into runs/sweep_half_push; then seed 2 of single view and
+# single reward, and the tables again. Finished runs and
 # evaluations are reused and checkpointed runs resumed, so it can be started again at any point:
 #   nohup nice -n 5 docs/results/new_physics/grid.sh > runs/grid.log 2>&1 &
 cd "$(dirname "$0")/../../.."
