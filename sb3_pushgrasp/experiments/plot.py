@@ -91,7 +91,7 @@ def _first_full_window_step(curves: list[tuple[np.ndarray, np.ndarray]], window:
 def _band(axis: Any, curves: list[tuple[np.ndarray, np.ndarray]], label: str, window: int, colour: str) -> None:
     from sb3_pushgrasp.experiments.stats import mean_curve_band
 
-    last = max(int(steps[-1]) for steps, _ in curves if len(steps)) if any(len(s) for s, _ in curves) else 1
+    last = max((int(steps[-1]) for steps, _ in curves if len(steps)), default=1)
     grid = np.linspace(1, last, min(last, 400))
     mean, low, high = mean_curve_band(curves, grid)
     dotted = int(np.searchsorted(grid, _first_full_window_step(curves, window)))  # windows not yet full

@@ -14,6 +14,7 @@ import glob
 import json
 import os
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -26,9 +27,9 @@ def episodes_of(folder: str, method: str, family: str) -> tuple[list[int], list[
     seeds, episodes = [], []
     pattern = os.path.join(folder, method, "seed_*", f"evaluation_{family}.json")
     for path in sorted(glob.glob(pattern)):
-        record = json.loads(open(path).read())
-        seeds.append(int(record["seed"]))
-        episodes.extend(record["per_episode"])
+        run_folder = os.path.basename(os.path.dirname(path))  # seed_<s>: the training seed, whatever --seed the evaluation had
+        seeds.append(int(run_folder.removeprefix("seed_")))
+        episodes.extend(json.loads(Path(path).read_text(encoding="utf-8"))["per_episode"])
     return seeds, episodes
 
 
