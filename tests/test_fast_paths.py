@@ -128,6 +128,30 @@ def test_inference_copy_follows_every_weight_change() -> None:
         torch.testing.assert_close(target(obs), net(obs), rtol=0, atol=0)
 
 
+@pytest.mark.parametrize("backbone", ["small", "densenet121"])
+def test_refreshed_inference_copy_equals_a_new_one(backbone: str) -> None:
+    """The copy is built once and then refreshed in place: after a weight change it holds exactly
+    what a copy built from scratch holds, in the same memory format."""
+    from sb3_pushgrasp.policies.fcn import PrimitiveFCN
+    from sb3_pushgrasp.policies.inference import InferenceCopy
+
+    torch.manual_seed(4)
+    fcn = PrimitiveFCN(backbone, False, 2)
+    _randomize_norms(fcn)
+    cache = InferenceCopy(torch.bfloat16, channels_last=True)
+    first = cache.get(fcn)
+    with torch.no_grad():
+        for parameter in fcn.parameters():
+            parameter.mul_(1.1).add_(0.01)
+        _randomize_norms(fcn)
+    refreshed = cache.get(fcn)
+    assert refreshed is first and cache.builds == 2
+    fresh = InferenceCopy(torch.bfloat16, channels_last=True).get(fcn).state_dict()
+    assert refreshed.state_dict().keys() == fresh.keys()
+    for name, tensor in refreshed.state_dict().items():
+        assert torch.equal(tensor, fresh[name]) and tensor.stride() == fresh[name].stride(), name
+
+
 def test_cached_targets_equal_computed_ones_and_follow_the_target_network() -> None:
     from fake_env import BlockGraspEnv
     from stable_baselines3.common.logger import configure

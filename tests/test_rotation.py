@@ -7,7 +7,9 @@ import math
 import pytest
 import torch
 
-from sb3_pushgrasp.policies.rotation import crop_center, pad_to_diagonal, padded_size, rotate, unrotate
+import torch.nn.functional as F
+
+from sb3_pushgrasp.policies.rotation import crop_center, pad_to_diagonal, padded_size, rotate, rotation_grid, unrotate
 
 
 def ray_image(size: int, angle: float, length: float) -> torch.Tensor:
@@ -34,6 +36,22 @@ def test_direction_theta_r_lands_on_plus_column_for_every_r(num_rotations):
         assert len(rows) > 0, r
         assert abs(rows.float().mean().item() - centre) <= 1.5, r  # on the centre row
         assert cols.float().mean().item() - centre == pytest.approx(20.0, abs=1.5), r  # on +column
+
+
+@pytest.mark.parametrize(("num_rotations", "size"), [(16, 40), (4, 33)])
+def test_table_grids_give_the_same_pixels_as_grids_made_per_call(num_rotations, size):
+    """rotate/unrotate pick rows of a grid table made once; a grid made for just these angles
+    gives bit-identical images, whatever the order and repetition of the indices."""
+    torch.manual_seed(0)
+    indices = [3, 0, 3, num_rotations - 1, 1]
+    images = torch.randn(len(indices), 3, size, size)
+    angles = 2 * math.pi * torch.tensor(indices, dtype=torch.float32) / num_rotations
+    for inverse, mode, function in ((False, "nearest", rotate), (True, "bilinear", unrotate)):
+        grid = rotation_grid(angles, size, inverse=inverse)
+        expected = F.grid_sample(images, grid, mode=mode, padding_mode="zeros", align_corners=False)
+        assert torch.equal(function(images, indices, num_rotations), expected)
+    wrapped = [r + num_rotations for r in indices]  # angles repeat every R
+    assert torch.equal(rotate(images, wrapped, num_rotations), rotate(images, indices, num_rotations))
 
 
 def test_unrotate_inverts_rotate():

@@ -14,30 +14,43 @@ from itertools import pairwise
 
 import torch
 from torch import nn
-from torch.nn.utils.fusion import fuse_conv_bn_eval
+from torch.nn.utils.fusion import fuse_conv_bn_eval, fuse_conv_bn_weights
 
-__all__ = ["InferenceCopy", "fold_batch_norms"]
+__all__ = ["InferenceCopy", "fold_batch_norms", "fold_plan"]
+
+
+def fold_plan(module: nn.Module, prefix: str = "") -> list[tuple[str, str]]:
+    """``(conv, norm)`` submodule paths that :func:`fold_batch_norms` folds, for an eval-mode
+    ``module``: in every ``nn.Sequential``, each ``Conv2d`` directly followed by a tracking
+    ``BatchNorm2d``; and the bottleneck ``conv1 -> norm2`` of each torchvision DenseNet layer."""
+    pairs: list[tuple[str, str]] = []
+    for name, child in module.named_children():
+        pairs += fold_plan(child, f"{prefix}{name}.")
+    if _is_dense_layer(module) and module.norm2.track_running_stats:
+        # torchvision's DenseNet layer: norm1 -> relu1 -> conv1 -> norm2 -> relu2 -> conv2.
+        pairs.append((f"{prefix}conv1", f"{prefix}norm2"))
+    if isinstance(module, nn.Sequential):
+        for name, following in pairwise(list(module._modules)):
+            conv, norm = module._modules[name], module._modules[following]
+            if isinstance(conv, nn.Conv2d) and isinstance(norm, nn.BatchNorm2d) and norm.track_running_stats:
+                pairs.append((f"{prefix}{name}", f"{prefix}{following}"))
+    return pairs
 
 
 def fold_batch_norms(module: nn.Module) -> nn.Module:
-    """In place, for an eval-mode ``module``: in every ``nn.Sequential``, each ``Conv2d`` directly
-    followed by a ``BatchNorm2d`` becomes one ``Conv2d`` (with bias) and the norm an ``Identity``;
-    likewise the bottleneck ``conv1 -> norm2`` of each torchvision DenseNet layer. Norms before a
-    ReLU that precedes their convolution (DenseNet's ``norm1``) cannot fold. Returns ``module``."""
-    for child in module.children():
-        fold_batch_norms(child)
-    if _is_dense_layer(module) and module.norm2.track_running_stats:
-        # torchvision's DenseNet layer: norm1 -> relu1 -> conv1 -> norm2 -> relu2 -> conv2.
-        module.conv1 = fuse_conv_bn_eval(module.conv1, module.norm2)
-        module.norm2 = nn.Identity()
-    if isinstance(module, nn.Sequential):
-        names = list(module._modules)
-        for name, following in pairwise(names):
-            conv, norm = module._modules[name], module._modules[following]
-            if isinstance(conv, nn.Conv2d) and isinstance(norm, nn.BatchNorm2d) and norm.track_running_stats:
-                module._modules[name] = fuse_conv_bn_eval(conv, norm)
-                module._modules[following] = nn.Identity()
+    """In place, for an eval-mode ``module``: each pair of :func:`fold_plan` becomes one ``Conv2d``
+    (with bias) and the norm an ``Identity``. Norms before a ReLU that precedes their convolution
+    (DenseNet's ``norm1``) cannot fold. Returns ``module``."""
+    for conv_path, norm_path in fold_plan(module):
+        module.set_submodule(conv_path, fuse_conv_bn_eval(module.get_submodule(conv_path), module.get_submodule(norm_path)))
+        module.set_submodule(norm_path, nn.Identity())
     return module
+
+
+def _fused_weights(module: nn.Module, conv_path: str, norm_path: str) -> tuple[torch.Tensor, torch.Tensor]:
+    conv, norm = module.get_submodule(conv_path), module.get_submodule(norm_path)
+    return fuse_conv_bn_weights(conv.weight, conv.bias, norm.running_mean, norm.running_var, norm.eps,
+                                norm.weight, norm.bias)
 
 
 def _is_dense_layer(module: nn.Module) -> bool:
@@ -47,17 +60,21 @@ def _is_dense_layer(module: nn.Module) -> bool:
 
 
 class InferenceCopy:
-    """A folded copy of ``module`` in ``dtype`` (and channels-last if asked), rebuilt on :meth:`get`
-    when any weight or buffer of ``module`` differs from the snapshot it was built from. The
-    comparison is by value: SB3 updates target networks through ``.data``, which no version counter
-    sees. Not an ``nn.Module``, so it stays out of state dicts and ``.to()``."""
+    """A folded copy of ``module`` in ``dtype`` (and channels-last if asked), brought up to date on
+    :meth:`get` when any weight or buffer of ``module`` differs from the snapshot it was made from.
+    The comparison is by value: SB3 updates target networks through ``.data``, which no version
+    counter sees. The copy is built once and then refreshed in place (folded weights written into
+    its tensors), which gives the same numbers as building it anew. Not an ``nn.Module``, so it
+    stays out of state dicts and ``.to()``."""
 
     def __init__(self, dtype: torch.dtype, channels_last: bool) -> None:
         self.dtype = dtype
         self.channels_last = channels_last
         self._snapshot: list[torch.Tensor] | None = None
         self._copy: nn.Module | None = None
-        self.builds = 0
+        self._plan: list[tuple[str, str]] = []
+        self._direct: list[tuple[str, torch.Tensor]] = []  # (source name, copy tensor) of what does not fold
+        self.builds = 0  # times the copy was built or refreshed
 
     def _unchanged(self, state: list[torch.Tensor]) -> bool:
         if self._snapshot is None or len(state) != len(self._snapshot):
@@ -65,14 +82,36 @@ class InferenceCopy:
         return all(old.device == new.device and old.shape == new.shape and torch.equal(old, new)
                    for old, new in zip(self._snapshot, state, strict=True))
 
+    def _build(self, module: nn.Module) -> None:
+        folded = fold_batch_norms(copy.deepcopy(module).eval())
+        memory_format = torch.channels_last if self.channels_last else torch.contiguous_format
+        self._copy = folded.to(dtype=self.dtype, memory_format=memory_format).requires_grad_(False)
+        self._plan = fold_plan(module)
+        fused = {conv for conv, _ in self._plan}
+        self._direct = [(name, tensor) for name, tensor in self._copy.state_dict(keep_vars=True).items()
+                        if name.rpartition(".")[0] not in fused]
+
+    def _refresh(self, module: nn.Module) -> None:
+        assert self._copy is not None
+        source = module.state_dict()
+        for name, tensor in self._direct:
+            tensor.copy_(source[name])
+        for conv_path, norm_path in self._plan:
+            weight, bias = _fused_weights(module, conv_path, norm_path)
+            target = self._copy.get_submodule(conv_path)
+            target.weight.copy_(weight)
+            target.bias.copy_(bias)
+
     def get(self, module: nn.Module) -> nn.Module:
         """The folded copy of ``module`` as its weights are now."""
         state = [tensor.detach() for tensor in module.state_dict().values()]
         if self._copy is None or not self._unchanged(state):
             with torch.inference_mode(False), torch.no_grad():  # ordinary tensors, usable everywhere
+                same_structure = self._snapshot is not None and [t.shape for t in self._snapshot] == [t.shape for t in state]
                 self._snapshot = [tensor.clone() for tensor in state]
-                folded = fold_batch_norms(copy.deepcopy(module).eval())
-                memory_format = torch.channels_last if self.channels_last else torch.contiguous_format
-                self._copy = folded.to(dtype=self.dtype, memory_format=memory_format).requires_grad_(False)
+                if self._copy is None or not same_structure:
+                    self._build(module)
+                else:
+                    self._refresh(module)
             self.builds += 1
         return self._copy

@@ -12,11 +12,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import lru_cache
 
 import torch
 import torch.nn.functional as F
 
 __all__ = ["crop_center", "pad_to_diagonal", "padded_size", "rotate", "rotation_grid", "unrotate"]
+
+# Sampling grids are computed once per (R, size, device, direction) and reused: a network's
+# rotations are always the same R angles, so each call only picks rows of the table.
+_TABLES = 32  # tables kept
 
 
 def padded_size(size: int, multiple: int = 32) -> int:
@@ -63,6 +68,18 @@ def _angles(rotations: Sequence[int] | torch.Tensor, num_rotations: int, device:
     return 2.0 * math.pi * index / num_rotations
 
 
+@lru_cache(maxsize=_TABLES)
+def _grid_table(num_rotations: int, size: int, device: torch.device, inverse: bool) -> torch.Tensor:
+    """:func:`rotation_grid` of every rotation index ``0 .. R-1``: ``(R, size, size, 2)`` float32."""
+    with torch.inference_mode(False), torch.no_grad():  # an ordinary tensor, usable in any mode
+        return rotation_grid(_angles(list(range(num_rotations)), num_rotations, device), size, inverse)
+
+
+def _indices(rotations: Sequence[int] | torch.Tensor, num_rotations: int, device: torch.device) -> torch.Tensor:
+    """Rows of a grid table: rotation indices modulo R (angles repeat every R)."""
+    return torch.as_tensor(rotations, dtype=torch.long, device=device).reshape(-1) % num_rotations
+
+
 def rotate(images: torch.Tensor, rotations: Sequence[int] | torch.Tensor, num_rotations: int,
            mode: str = "nearest") -> torch.Tensor:
     """Rotate each image of ``(N, C, D, D)`` by its rotation index (one index per image).
@@ -71,12 +88,14 @@ def rotate(images: torch.Tensor, rotations: Sequence[int] | torch.Tensor, num_ro
         ``2 pi r_n / R`` lies along +column.
     :param mode: ``grid_sample`` interpolation; ``"nearest"`` keeps heights and colours exact.
     """
-    grid = rotation_grid(_angles(rotations, num_rotations, images.device), images.shape[-1]).to(images.dtype)
+    index = _indices(rotations, num_rotations, images.device)
+    grid = _grid_table(num_rotations, images.shape[-1], images.device, False)[index].to(images.dtype)
     return F.grid_sample(images, grid, mode=mode, padding_mode="zeros", align_corners=False)
 
 
 def unrotate(maps: torch.Tensor, rotations: Sequence[int] | torch.Tensor, num_rotations: int,
              mode: str = "bilinear") -> torch.Tensor:
     """Inverse of :func:`rotate` for network outputs ``(N, C, D, D)``: back onto the original pixels."""
-    grid = rotation_grid(_angles(rotations, num_rotations, maps.device), maps.shape[-1], inverse=True).to(maps.dtype)
+    index = _indices(rotations, num_rotations, maps.device)
+    grid = _grid_table(num_rotations, maps.shape[-1], maps.device, True)[index].to(maps.dtype)
     return F.grid_sample(maps, grid, mode=mode, padding_mode="zeros", align_corners=False)
