@@ -2,13 +2,22 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+import torch
 
 from sb3_pushgrasp.sim.objects import create_object
 from sb3_pushgrasp.sim.tabletop import Tabletop
 
 SMALL_IMAGE = (320, 240)
+
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # pytest-xdist runs one worker per core (pyproject's addopts): one torch thread each, so the
+    # workers do not fight over the cores. Subprocesses the tests start inherit OMP_NUM_THREADS.
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    torch.set_num_threads(1)
 
 
 @pytest.fixture

@@ -154,6 +154,7 @@ def trained_model() -> PushGraspDQN:
     return model
 
 
+@pytest.mark.xdist_group("trained_block_model")  # one worker trains the module's model once
 def test_learns_to_grasp_the_block(trained_model):
     """The whole loop learns: > 80 % greedy success on fresh episodes after a few hundred steps
     (the untrained network: 0 of 50)."""
@@ -162,6 +163,7 @@ def test_learns_to_grasp_the_block(trained_model):
     assert successes / 50 > 0.8
 
 
+@pytest.mark.xdist_group("trained_block_model")
 def test_bf16_agrees_with_fp32_and_picks_an_equally_good_action(trained_model):
     fp32 = trained_model.q_net
     bf16 = PushGraspQNetwork(*spaces_for(), **{**TINY_POLICY, "precision": "bf16"}).eval()

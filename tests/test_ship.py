@@ -42,6 +42,7 @@ def two_runs(tmp_path_factory):
     return root
 
 
+@pytest.mark.xdist_group("two_runs")  # one worker trains the module's runs once
 def test_ship_copies_the_run_with_the_best_training_success(two_runs, tmp_path, capsys):
     seeds = [two_runs / "PushGrasp-v0" / "seed_0", two_runs / "PushGrasp-v0" / "seed_1"]
     output = tmp_path / "models" / "shipped.zip"
@@ -63,6 +64,7 @@ def test_ship_copies_the_run_with_the_best_training_success(two_runs, tmp_path, 
     assert env_id == "PushGrasp-v0" and kwargs["heightmap_size"] == 32
 
 
+@pytest.mark.xdist_group("two_runs")
 def test_a_tie_goes_to_the_earlier_first_step_at_80_percent(two_runs):
     seeds = [two_runs / "PushGrasp-v0" / "seed_0", two_runs / "PushGrasp-v0" / "seed_1"]
     write_training_log(seeds[0], successes=200, attempts=200)  # 100 % from its first full window (step 200)
@@ -81,6 +83,7 @@ def test_a_tie_goes_to_the_earlier_first_step_at_80_percent(two_runs):
     assert chosen["seed"] == 0 and [c["steps_to_threshold"] for c in ranked] == [200, 260]
 
 
+@pytest.mark.xdist_group("two_runs")
 def test_ship_refuses_other_methods_and_unfinished_runs(two_runs, tmp_path, capsys):
     output = tmp_path / "shipped.zip"
     mixed = [str(two_runs / "PushGrasp-v0" / "seed_0"), str(two_runs / "GraspOnly-v0" / "seed_0")]
