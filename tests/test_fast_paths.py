@@ -82,6 +82,28 @@ def test_fold_batch_norms_keeps_the_function(backbone: str, folds: int) -> None:
     torch.testing.assert_close(folded(images), expected, rtol=1e-10, atol=1e-10)
 
 
+@pytest.mark.parametrize(("backbone", "dtype", "fused"), [
+    ("small", torch.bfloat16, 2 * 3 + 1), ("small", torch.float32, 2 * 3 + 1), ("densenet121", torch.bfloat16, 2 * 59 + 1)])
+def test_conv_relu_fusion_gives_the_same_numbers(backbone: str, dtype: torch.dtype, fused: int) -> None:
+    """Each ReLU after a (folded) convolution runs inside it, in both trunks (their first
+    convolution under the zoom fold too) and the head's second convolution: bit-identical maps."""
+    from sb3_pushgrasp.policies.fcn import PrimitiveFCN
+    from sb3_pushgrasp.policies.inference import ConvReLU, fuse_conv_relus
+
+    torch.manual_seed(5)
+    fcn = PrimitiveFCN(backbone, False, 2)
+    _randomize_norms(fcn)
+    folded = fold_batch_norms(fcn.eval()).to(dtype=dtype, memory_format=torch.channels_last)
+    size = 64
+    color = torch.randn(2, 3, size, size).to(dtype).contiguous(memory_format=torch.channels_last)
+    height = torch.randn(2, 1, size, size).to(dtype).contiguous(memory_format=torch.channels_last)
+    with torch.no_grad():
+        expected = folded(color, height)
+        fuse_conv_relus(folded)
+        assert sum(isinstance(m, ConvReLU) for m in folded.modules()) == fused
+        assert torch.equal(folded(color, height), expected)
+
+
 def _network(precision: str) -> tuple[PushGraspQNetwork, dict[str, torch.Tensor]]:
     torch.manual_seed(3)
     observation = spaces.Dict({"color": spaces.Box(0, 255, (3, SIZE, SIZE), np.uint8),

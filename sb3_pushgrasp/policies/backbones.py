@@ -14,6 +14,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from sb3_pushgrasp.policies.inference import ConvReLU, conv2d_relu
+
 __all__ = ["BACKBONES", "Trunk", "WeightsUnavailableError", "can_fold_zoom", "make_trunk", "zoomed_conv2d"]
 
 BACKBONES = ("densenet121", "resnet18", "small")
@@ -92,6 +94,8 @@ def zoomed_conv2d(images: torch.Tensor, conv: nn.Conv2d, zoom: int) -> torch.Ten
         folded = torch.empty_strided(folded.shape, strides, dtype=folded.dtype, device=folded.device).copy_(folded)
     # Stride 1, zero padding -top/-left before and the rest after, so the output keeps H x W.
     padded = F.pad(images, (-left, cols.shape[0] - 1 + left, -top, rows.shape[0] - 1 + top))
+    if isinstance(conv, ConvReLU):  # an inference copy's first convolution, its ReLU inside
+        return conv2d_relu(padded, folded, conv.bias, (1, 1), (0, 0), (1, 1), 1)
     return F.conv2d(padded, folded, conv.bias)
 
 

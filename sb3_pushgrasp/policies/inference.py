@@ -1,5 +1,6 @@
-"""Inference copies of a network: batch norm folded into the convolution before it, weights in the
-working precision, rebuilt whenever the network's weights change.
+"""Inference copies of a network: batch norm folded into the convolution before it, each ReLU that
+follows a convolution computed inside it, weights in the working precision, brought up to date
+whenever the network's weights change.
 
 In evaluation mode a ``Conv2d`` followed by a ``BatchNorm2d`` is one affine map, so the folded
 copy computes the same function with fewer passes over the feature maps; holding its weights in
@@ -13,10 +14,77 @@ import copy
 from itertools import pairwise
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 from torch.nn.utils.fusion import fuse_conv_bn_eval, fuse_conv_bn_weights
 
-__all__ = ["InferenceCopy", "fold_batch_norms", "fold_plan"]
+__all__ = ["ConvReLU", "InferenceCopy", "conv2d_relu", "fold_batch_norms", "fold_plan", "fuse_conv_relus"]
+
+
+def _fused_kernel_available() -> bool:
+    """Whether this torch has oneDNN's convolution with a fused ReLU (the kernel torch.compile
+    emits on CPU); without it :func:`conv2d_relu` runs the convolution, then the ReLU."""
+    try:
+        return torch.backends.mkldnn.is_available() and hasattr(torch.ops.mkldnn, "_convolution_pointwise")
+    except (AttributeError, RuntimeError):
+        return False
+
+
+_FUSED_KERNEL = _fused_kernel_available()
+
+
+def conv2d_relu(images: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | None, stride: tuple[int, ...],
+                padding: tuple[int, ...], dilation: tuple[int, ...], groups: int) -> torch.Tensor:
+    """``relu(conv2d(images, weight, bias, ...))`` with zero padding, in one pass over the output
+    where oneDNN can (CPU, fp32 or bf16, no gradient): the same numbers either way (the ReLU of the
+    rounded output equals the rounded ReLU), one write of the maps fewer."""
+    if (_FUSED_KERNEL and images.device.type == "cpu" and images.dtype in (torch.float32, torch.bfloat16)
+            and not torch.is_grad_enabled()):
+        return torch.ops.mkldnn._convolution_pointwise(images, weight, bias, list(padding), list(stride),
+                                                       list(dilation), groups, "relu", [], "")
+    return torch.relu_(F.conv2d(images, weight, bias, stride, padding, dilation, groups))
+
+
+class ConvReLU(nn.Conv2d):
+    """A ``Conv2d`` (zero padding, integer padding) whose output goes through a ReLU, computed by
+    :func:`conv2d_relu`. Built from a convolution by :func:`fuse_conv_relus`."""
+
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        return conv2d_relu(images, self.weight, self.bias, self.stride, self.padding, self.dilation, self.groups)
+
+    @classmethod
+    def of(cls, conv: nn.Conv2d) -> ConvReLU:
+        """The same convolution, sharing ``conv``'s parameters, with the ReLU inside."""
+        fused = cls.__new__(cls)
+        fused.__dict__.update(conv.__dict__)
+        return fused
+
+
+def _fusable(conv: nn.Module) -> bool:
+    return (type(conv) is nn.Conv2d and conv.padding_mode == "zeros" and not isinstance(conv.padding, str))
+
+
+def fuse_conv_relus(module: nn.Module) -> nn.Module:
+    """In place, for an inference copy whose norms are folded (:func:`fold_batch_norms`): in every
+    ``nn.Sequential``, each ``Conv2d`` followed by a ``ReLU`` (with only ``Identity`` modules
+    between) becomes a :class:`ConvReLU` and the ReLU an ``Identity``; likewise a DenseNet layer's
+    folded bottleneck ``conv1 -> (norm2) -> relu2``. Returns ``module``."""
+    for child in module.children():
+        fuse_conv_relus(child)
+    if _is_dense_layer(module) and isinstance(module.norm2, nn.Identity) and _fusable(module.conv1):
+        module.conv1, module.relu2 = ConvReLU.of(module.conv1), nn.Identity()
+    if isinstance(module, nn.Sequential):
+        names = list(module._modules)
+        for index, name in enumerate(names):
+            if not _fusable(module._modules[name]):
+                continue
+            following = index + 1
+            while following < len(names) and isinstance(module._modules[names[following]], nn.Identity):
+                following += 1
+            if following < len(names) and isinstance(module._modules[names[following]], nn.ReLU):
+                module._modules[name] = ConvReLU.of(module._modules[name])
+                module._modules[names[following]] = nn.Identity()
+    return module
 
 
 def fold_plan(module: nn.Module, prefix: str = "") -> list[tuple[str, str]]:
@@ -83,7 +151,7 @@ class InferenceCopy:
                    for old, new in zip(self._snapshot, state, strict=True))
 
     def _build(self, module: nn.Module) -> None:
-        folded = fold_batch_norms(copy.deepcopy(module).eval())
+        folded = fuse_conv_relus(fold_batch_norms(copy.deepcopy(module).eval()))
         memory_format = torch.channels_last if self.channels_last else torch.contiguous_format
         self._copy = folded.to(dtype=self.dtype, memory_format=memory_format).requires_grad_(False)
         self._plan = fold_plan(module)
