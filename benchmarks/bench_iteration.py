@@ -85,8 +85,9 @@ def bench_iteration(profile: str, iterations: int, warmup: int, device: str, buf
                 times[key].append(seconds)
     env.close()
     result = {key: statistics.median(values) for key, values in times.items()}
-    looked_up = model.target_values_computed + model.target_values_reused
-    return {**result, "reused": model.target_values_reused / looked_up if looked_up else 0.0}
+    reused = getattr(model, "target_values_reused", 0)  # 0 for code before the target cache
+    looked_up = getattr(model, "target_values_computed", 0) + reused
+    return {**result, "reused": reused / looked_up if looked_up else 0.0}
 
 
 def prefill(model: object, obs: dict[str, np.ndarray], transitions: int, seed: int) -> None:

@@ -104,6 +104,33 @@ def test_conv_relu_fusion_gives_the_same_numbers(backbone: str, dtype: torch.dty
         assert torch.equal(folded(color, height), expected)
 
 
+@pytest.mark.parametrize("signs", ["positive", "mixed"])
+def test_densenet_inference_copy_keeps_the_function(signs: str) -> None:
+    """The DenseNet copy moves each norm -> ReLU -> 1x1 conv's norm into the convolution (a clamp
+    is left), writes dense blocks into one buffer and fuses ReLUs: the same maps up to fp32
+    rounding, with norms of positive scale (the fast maximum) and of mixed, zero and negative scale."""
+    from sb3_pushgrasp.policies.fcn import PrimitiveFCN
+    from sb3_pushgrasp.policies.inference import ChannelClamp, InferenceCopy
+
+    torch.manual_seed(6)
+    fcn = PrimitiveFCN("densenet121", False, 2)
+    _randomize_norms(fcn)
+    if signs == "mixed":
+        for norm in fcn.modules():
+            if isinstance(norm, nn.BatchNorm2d):
+                norm.weight.data[::7] *= -1.0
+                norm.weight.data[3::11] = 0.0
+    fcn.eval()
+    color, height = torch.randn(2, 3, 64, 64), torch.randn(2, 1, 64, 64)
+    with torch.no_grad():
+        expected = fcn(color, height)
+        copy = InferenceCopy(torch.float32, channels_last=False).get(fcn)
+        clamps = [m for m in copy.modules() if isinstance(m, ChannelClamp)]
+        assert len(clamps) == 2 * (58 + 3) + 1  # per trunk 58 dense layers and 3 transitions; the head
+        assert all(c.lower_only for c in clamps) == (signs == "positive")
+        torch.testing.assert_close(copy(color, height), expected, rtol=1e-4, atol=1e-5 * expected.abs().max().item())
+
+
 def _network(precision: str) -> tuple[PushGraspQNetwork, dict[str, torch.Tensor]]:
     torch.manual_seed(3)
     observation = spaces.Dict({"color": spaces.Box(0, 255, (3, SIZE, SIZE), np.uint8),

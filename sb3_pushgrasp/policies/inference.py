@@ -4,13 +4,16 @@ whenever the network's weights change.
 
 In evaluation mode a ``Conv2d`` followed by a ``BatchNorm2d`` is one affine map, so the folded
 copy computes the same function with fewer passes over the feature maps; holding its weights in
-bf16 also spares autocast's per-call casts. Results agree with the autocast path to the working
-precision (the tests compare both).
+bf16 also spares autocast's per-call casts. A norm -> ReLU -> 1x1 convolution (DenseNet's layers
+and transitions) keeps only a per-channel clamp, its scale and shift moved into the convolution;
+dense blocks write into one preallocated buffer instead of concatenating for every layer. Results
+agree with the eval-mode network and the autocast path to the working precision (tests compare).
 """
 
 from __future__ import annotations
 
 import copy
+import math
 from itertools import pairwise
 
 import torch
@@ -18,7 +21,8 @@ import torch.nn.functional as F
 from torch import nn
 from torch.nn.utils.fusion import fuse_conv_bn_eval, fuse_conv_bn_weights
 
-__all__ = ["ConvReLU", "InferenceCopy", "conv2d_relu", "fold_batch_norms", "fold_plan", "fuse_conv_relus"]
+__all__ = ["ChannelClamp", "ConvReLU", "InferenceCopy", "conv2d_relu", "fold_batch_norms", "fold_plan", "fuse_conv_relus",
+           "input_fold_plan"]
 
 
 def _fused_kernel_available() -> bool:
@@ -115,10 +119,127 @@ def fold_batch_norms(module: nn.Module) -> nn.Module:
     return module
 
 
-def _fused_weights(module: nn.Module, conv_path: str, norm_path: str) -> tuple[torch.Tensor, torch.Tensor]:
-    conv, norm = module.get_submodule(conv_path), module.get_submodule(norm_path)
-    return fuse_conv_bn_weights(conv.weight, conv.bias, norm.running_mean, norm.running_var, norm.eps,
-                                norm.weight, norm.bias)
+def _input_foldable(norm: nn.Module, relu: nn.Module, conv: nn.Module) -> bool:
+    return (isinstance(norm, nn.BatchNorm2d) and norm.track_running_stats and norm.affine and isinstance(relu, nn.ReLU)
+            and type(conv) is nn.Conv2d and conv.kernel_size == (1, 1) and conv.padding == (0, 0)
+            and conv.groups == 1 and conv.padding_mode == "zeros")
+
+
+def input_fold_plan(module: nn.Module, prefix: str = "") -> list[tuple[str, str, str]]:
+    """``(norm, relu, conv)`` paths where a tracking, affine ``BatchNorm2d`` feeds a ``ReLU`` that
+    feeds a 1x1 convolution without padding: DenseNet's ``norm1 -> relu1 -> conv1`` and
+    transitions, the FCN head's first norm. Norms that :func:`fold_plan` folds are left out."""
+    folded = {norm for _, norm in fold_plan(module)}
+    return [triple for triple in _input_triples(module, prefix) if triple[0] not in folded]
+
+
+def _input_triples(module: nn.Module, prefix: str) -> list[tuple[str, str, str]]:
+    triples: list[tuple[str, str, str]] = []
+    for name, child in module.named_children():
+        triples += _input_triples(child, f"{prefix}{name}.")
+    if _is_dense_layer(module) and _input_foldable(module.norm1, module.relu1, module.conv1):
+        triples.append((f"{prefix}norm1", f"{prefix}relu1", f"{prefix}conv1"))
+    if isinstance(module, nn.Sequential):
+        names = list(module._modules)
+        for first, second, third in zip(names, names[1:], names[2:], strict=False):  # consecutive triples
+            if _input_foldable(module._modules[first], module._modules[second], module._modules[third]):
+                triples.append((f"{prefix}{first}", f"{prefix}{second}", f"{prefix}{third}"))
+    return triples
+
+
+class ChannelClamp(nn.Module):
+    """``clamp(x, low_c, high_c)`` per channel c of ``(N, C, H, W)``: what is left of ``norm -> ReLU``
+    once the norm's scale and shift are moved into the 1x1 convolution after them (one pass over
+    the maps instead of two). ``relu(s x + t) = s clamp(x) + t`` with ``clamp`` = ``max(x, -t/s)``
+    where s > 0 and ``min(x, -t/s)`` where s < 0. Where no scale is negative (every ``high`` is
+    infinite) it runs as ``maximum(x, low)``, which is about twice as fast on this CPU."""
+
+    def __init__(self, channels: int) -> None:
+        super().__init__()
+        self.register_buffer("low", torch.full((channels,), -math.inf))
+        self.register_buffer("high", torch.full((channels,), math.inf))
+        self.lower_only = True  # set by set_bounds
+
+    def set_bounds(self, low: torch.Tensor, high: torch.Tensor) -> None:
+        """Write the bounds ``(C,)`` (converted to the buffers' dtype)."""
+        self.low.copy_(low)
+        self.high.copy_(high)
+        self.lower_only = bool(torch.isinf(self.high).all() and (self.high > 0).all())
+
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        if self.lower_only:
+            return torch.maximum(images, self.low.view(1, -1, 1, 1))
+        return torch.clamp(images, self.low.view(1, -1, 1, 1), self.high.view(1, -1, 1, 1))
+
+
+def _preallocated_dense_block_class() -> type[nn.Module]:
+    from torchvision.models.densenet import _DenseBlock
+
+    class PreallocatedDenseBlock(_DenseBlock):
+        """A torchvision dense block (same children, same state) that writes every layer's new
+        features into one buffer of the block's output instead of concatenating all earlier ones
+        for every layer: the same numbers, without the repeated copies. Inference copies only."""
+
+        buffer_format = torch.contiguous_format
+
+        def forward(self, init_features: torch.Tensor) -> torch.Tensor:
+            layers = list(self.values())
+            batch, channels, height, width = init_features.shape
+            total = channels + sum(layer.conv2.out_channels for layer in layers)
+            features = torch.empty((batch, total, height, width), dtype=init_features.dtype, device=init_features.device,
+                                   memory_format=self.buffer_format)
+            features[:, :channels] = init_features
+            for layer in layers:
+                bottleneck = layer.conv1(layer.relu1(layer.norm1(features[:, :channels])))
+                new = layer.conv2(layer.relu2(layer.norm2(bottleneck)))
+                features[:, channels:channels + new.shape[1]] = new
+                channels += new.shape[1]
+            return features
+
+    return PreallocatedDenseBlock
+
+
+def _preallocate_dense_blocks(module: nn.Module, memory_format: torch.memory_format) -> None:
+    """In place: every torchvision ``_DenseBlock`` of ``module`` (in eval mode, no dropout) becomes
+    a :func:`PreallocatedDenseBlock <_preallocated_dense_block_class>` writing into a buffer of
+    ``memory_format``."""
+    from torchvision.models.densenet import _DenseBlock
+
+    block_class = _preallocated_dense_block_class()
+    for block in module.modules():
+        if type(block) is _DenseBlock and all(layer.drop_rate == 0 for layer in block.values()):
+            block.__class__ = block_class
+            block.buffer_format = memory_format
+
+
+def _norm_affine(norm: nn.BatchNorm2d) -> tuple[torch.Tensor, torch.Tensor]:
+    """Eval-mode ``norm(x) = s x + t`` per channel: ``(s, t)``."""
+    scale = norm.weight / torch.sqrt(norm.running_var + norm.eps)
+    return scale, norm.bias - norm.running_mean * scale
+
+
+def _folded_conv(module: nn.Module, conv_path: str, after: str | None, before: str | None
+                 ) -> tuple[torch.Tensor, torch.Tensor, tuple[torch.Tensor, torch.Tensor] | None]:
+    """Weight and bias of ``conv_path`` with the norm ``after`` it folded in (output side) and the
+    ``before`` norm's affine map moved in from its input side; and the clamp bounds that replace
+    that norm and its ReLU (None without ``before``)."""
+    conv = module.get_submodule(conv_path)
+    weight = conv.weight
+    bias = conv.bias if conv.bias is not None else weight.new_zeros(weight.shape[0])
+    if after is not None:
+        norm = module.get_submodule(after)
+        weight, bias = fuse_conv_bn_weights(weight, bias, norm.running_mean, norm.running_var, norm.eps,
+                                            norm.weight, norm.bias)
+    if before is None:
+        return weight, bias, None
+    scale, shift = _norm_affine(module.get_submodule(before))
+    offset = torch.where(scale == 0, torch.relu(shift), shift)  # s = 0: the ReLU's output is relu(t)
+    bias = bias + weight[:, :, 0, 0] @ offset
+    weight = weight * scale.view(1, -1, 1, 1)
+    knee = -shift / torch.where(scale == 0, torch.ones_like(scale), scale)
+    low = torch.where(scale > 0, knee, torch.full_like(knee, -math.inf))
+    high = torch.where(scale < 0, knee, torch.full_like(knee, math.inf))
+    return weight, bias, (low, high)
 
 
 def _is_dense_layer(module: nn.Module) -> bool:
@@ -140,7 +261,7 @@ class InferenceCopy:
         self.channels_last = channels_last
         self._snapshot: list[torch.Tensor] | None = None
         self._copy: nn.Module | None = None
-        self._plan: list[tuple[str, str]] = []
+        self._convs: list[tuple[str, str | None, str | None]] = []  # (conv, norm after, norm before)
         self._direct: list[tuple[str, torch.Tensor]] = []  # (source name, copy tensor) of what does not fold
         self.builds = 0  # times the copy was built or refreshed
 
@@ -151,24 +272,39 @@ class InferenceCopy:
                    for old, new in zip(self._snapshot, state, strict=True))
 
     def _build(self, module: nn.Module) -> None:
-        folded = fuse_conv_relus(fold_batch_norms(copy.deepcopy(module).eval()))
+        """The copy's structure (folded norms gone, input-side norms as clamps, ReLUs fused), then
+        its values from :meth:`_refresh`."""
+        folded = fold_batch_norms(copy.deepcopy(module).eval())
+        inputs = input_fold_plan(module)
+        for norm_path, relu_path, conv_path in inputs:
+            norm, conv = folded.get_submodule(norm_path), folded.get_submodule(conv_path)
+            folded.set_submodule(norm_path, ChannelClamp(norm.num_features))
+            folded.set_submodule(relu_path, nn.Identity())
+            if conv.bias is None:
+                conv.bias = nn.Parameter(conv.weight.new_zeros(conv.out_channels))
         memory_format = torch.channels_last if self.channels_last else torch.contiguous_format
-        self._copy = folded.to(dtype=self.dtype, memory_format=memory_format).requires_grad_(False)
-        self._plan = fold_plan(module)
-        fused = {conv for conv, _ in self._plan}
+        _preallocate_dense_blocks(folded, memory_format)
+        self._copy = fuse_conv_relus(folded).to(dtype=self.dtype, memory_format=memory_format).requires_grad_(False)
+        after = {conv: norm for conv, norm in fold_plan(module)}
+        before = {conv: norm for norm, _, conv in inputs}
+        self._convs = [(conv, after.get(conv), before.get(conv)) for conv in sorted(set(after) | set(before))]
+        computed = set(after) | set(before) | {norm for norm, _, _ in inputs}
         self._direct = [(name, tensor) for name, tensor in self._copy.state_dict(keep_vars=True).items()
-                        if name.rpartition(".")[0] not in fused]
+                        if name.rpartition(".")[0] not in computed]
+        self._refresh(module)
 
     def _refresh(self, module: nn.Module) -> None:
         assert self._copy is not None
         source = module.state_dict()
         for name, tensor in self._direct:
             tensor.copy_(source[name])
-        for conv_path, norm_path in self._plan:
-            weight, bias = _fused_weights(module, conv_path, norm_path)
+        for conv_path, after, before in self._convs:
+            weight, bias, bounds = _folded_conv(module, conv_path, after, before)
             target = self._copy.get_submodule(conv_path)
             target.weight.copy_(weight)
             target.bias.copy_(bias)
+            if bounds is not None:
+                self._copy.get_submodule(before).set_bounds(*bounds)
 
     def get(self, module: nn.Module) -> nn.Module:
         """The folded copy of ``module`` as its weights are now."""
