@@ -30,7 +30,7 @@ PROFILES: dict[str, Profile] = {
     "paper": Profile("paper", 224, (640, 480), dict(num_rotations=16, backbone="densenet121", input_zoom=2,
                                                     precision="bf16", rotation_chunk=1)),
     # 4 mm per pixel and the small trunk in bf16, all 16 rotations of an observation in one trunk call
-    # (fastest here: benchmarks/bench_qnet.py inference --chunks 4 16): about 0.12 s per full Q inference.
+    # (fastest here: benchmarks/bench_qnet.py inference --chunks 4 16): 0.04 to 0.07 s per full Q inference here.
     "fast": Profile("fast", 112, (320, 240), dict(num_rotations=16, backbone="small", input_zoom=2, precision="bf16",
                                                   rotation_chunk=16)),
 }
