@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import math
+from functools import cache
 from itertools import pairwise
 
 import torch
@@ -172,7 +173,9 @@ class ChannelClamp(nn.Module):
         return torch.clamp(images, self.low.view(1, -1, 1, 1), self.high.view(1, -1, 1, 1))
 
 
+@cache
 def _preallocated_dense_block_class() -> type[nn.Module]:
+    """The class, made once (torchvision is imported only where a copy has dense blocks)."""
     from torchvision.models.densenet import _DenseBlock
 
     class PreallocatedDenseBlock(_DenseBlock):
