@@ -144,8 +144,12 @@ class CompactReplayBuffer(DictReplayBuffer):
         self,
         batch_inds: np.ndarray,
         env: VecNormalize | None = None,
+        env_indices: np.ndarray | None = None,
     ) -> DictReplayBufferSamples:
-        env_indices = np.random.randint(0, high=self.n_envs, size=(len(batch_inds),))
+        """The transitions at slots ``batch_inds``, of envs ``env_indices`` (drawn uniformly, as
+        SB3 draws them, when not given)."""
+        if env_indices is None:
+            env_indices = np.random.randint(0, high=self.n_envs, size=(len(batch_inds),))
         # Frame ids are never reused, so a next observation's id names it for the buffer's life.
         self.last_sampled_next_ids = self.next_ids[batch_inds, env_indices].copy()
         observations = self._stack(self.obs_ids[batch_inds, env_indices], env)
@@ -158,6 +162,14 @@ class CompactReplayBuffer(DictReplayBuffer):
             dones=self.to_torch(dones).reshape(-1, 1),
             rewards=self.to_torch(self._normalize_reward(self.rewards[batch_inds, env_indices].reshape(-1, 1), env)),
         )
+
+    def next_frame_ids(self, batch_inds: np.ndarray, env_indices: np.ndarray) -> np.ndarray:
+        """Frame ids of the next observations at slots ``batch_inds`` of envs ``env_indices``."""
+        return self.next_ids[batch_inds, env_indices].copy()
+
+    def frames(self, frame_ids: np.ndarray) -> dict[str, torch.Tensor]:
+        """Decoded observations ``{key: (len(frame_ids), ...)}`` of stored frames, not normalised."""
+        return self._stack(frame_ids, None)
 
     def _stack(self, frame_ids: np.ndarray, env: VecNormalize | None) -> dict[str, torch.Tensor]:
         decoded = [self._decode(int(i)) for i in frame_ids]

@@ -9,7 +9,8 @@ import torch
 import torch.nn.functional as F
 from stable_baselines3 import DQN
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, Schedule, TrainFreq, TrainFrequencyUnit
+from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv, VecEnvWrapper
 
 from sb3_pushgrasp.buffers import CompactReplayBuffer
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
@@ -43,6 +44,12 @@ class PushGraspDQN(DQN):
         drawn uniformly as SB3 does. VPG, whose trainer the paper uses, learns from each action
         right after it; drawing it only by chance lets the greedy policy repeat a failed grasp on
         an unchanged scene until a sample happens to hold it.
+    :param overlap_env_step: while the env steps in another process, draw the next train step's
+        batch (the same random numbers SB3 would draw just after the step) and compute the
+        target-network values of its rows already in the buffer, on ``max(1, threads - 1)`` torch
+        threads. Nothing learned changes (a test compares whole runs); only one env, one gradient
+        step per env step, no double Q and no VecNormalize. ``"auto"`` (default): where the env is a
+        ``SubprocVecEnv``.
     Other arguments are SB3 DQN's; ``replay_buffer_class`` defaults to
     :class:`~sb3_pushgrasp.buffers.CompactReplayBuffer` (each observation stored once, compressed).
     """
@@ -74,12 +81,18 @@ class PushGraspDQN(DQN):
         loss: str = "huber",
         grasp_symmetry: bool = False,
         train_on_newest: bool = True,
+        overlap_env_step: bool | str = "auto",
         **kwargs: Any,
     ) -> None:
         if exploration not in EXPLORATIONS:
             raise ValueError(f"unknown exploration {exploration!r}; allowed: {', '.join(EXPLORATIONS)}")
         if loss not in LOSSES:
             raise ValueError(f"unknown loss {loss!r}; allowed: {', '.join(LOSSES)}")
+        if not isinstance(overlap_env_step, bool) and overlap_env_step != "auto":
+            raise ValueError(f"overlap_env_step must be 'auto', True or False, got {overlap_env_step!r}")
+        self.overlap_env_step = overlap_env_step
+        self._drawn_batch: tuple[int, np.ndarray, np.ndarray] | None = None  # (for step, slots, envs)
+        self._prefetched: set[int] = set()  # frames whose cached value the next train step first uses
         self.exploration = exploration
         self.double_q = double_q
         self.loss = loss
@@ -87,6 +100,7 @@ class PushGraspDQN(DQN):
         self.train_on_newest = train_on_newest
         self.target_values_computed = 0  # next-state values computed, and taken from the cache
         self.target_values_reused = 0
+        self.target_values_prefetched = 0  # of the computed ones, those computed while the env stepped
         self._next_values: dict[int, torch.Tensor] = {}  # frame id -> max Q(s'; theta-), for one target network
         self._next_value_version: tuple[int, ...] | None = None
         if kwargs.get("replay_buffer_class") is None:
@@ -113,6 +127,9 @@ class PushGraspDQN(DQN):
         same random numbers are drawn either way."""
         buffer = self.replay_buffer
         assert buffer is not None
+        drawn, self._drawn_batch = self._drawn_batch, None
+        if drawn is not None and drawn[0] == self.num_timesteps and len(drawn[1]) == batch_size:
+            return buffer._get_samples(drawn[1], env=self._vec_normalize_env, env_indices=drawn[2])
         if not self.train_on_newest:
             return buffer.sample(batch_size, env=self._vec_normalize_env)
         upper = buffer.buffer_size if buffer.full else buffer.pos
@@ -142,23 +159,77 @@ class PushGraspDQN(DQN):
             return torch.gather(next_q, 1, best)
         return next_q.max(dim=1, keepdim=True).values
 
-    def _cached_next_values(self, next_observations: dict[str, torch.Tensor], frame_ids: np.ndarray) -> torch.Tensor:
+    def _cached_next_values(self, next_observations: dict[str, torch.Tensor], frame_ids: np.ndarray,
+                            prefetch: bool = False) -> torch.Tensor:
         """``max_a' Q(s', a'; theta-)`` ``(B, 1)``, each frame's computed once per target network
         (the buffer names frames by never-reused ids). Each is computed alone, so a value does not
         depend on what else was sampled with it, and a resumed run, whose cache starts empty, gets
-        the same numbers."""
+        the same numbers. ``prefetch``: computed ahead for the next train step, which then counts
+        them as computed, not reused."""
         version = (id(self.replay_buffer), *self.q_net_target.weights_version())  # ids are per buffer
         if self._next_value_version != version:
             self._next_value_version, self._next_values = version, {}
+            self._prefetched.clear()
         values = self._next_values
         for row, frame in enumerate(frame_ids.tolist()):
             if frame in values:
-                self.target_values_reused += 1
+                if not prefetch and frame in self._prefetched:
+                    self._prefetched.discard(frame)
+                    self.target_values_computed += 1
+                elif not prefetch:
+                    self.target_values_reused += 1
                 continue
             single = {key: value[row:row + 1] for key, value in next_observations.items()}
             values[frame] = self.q_net_target(single).max()
-            self.target_values_computed += 1
+            if prefetch:
+                self._prefetched.add(frame)
+                self.target_values_prefetched += 1
+            else:
+                self.target_values_computed += 1
         return torch.stack([values[frame] for frame in frame_ids.tolist()]).reshape(-1, 1)
+
+    # -- overlapping the env step ---------------------------------------------------------------
+    def _overlaps(self, env: VecEnv, train_freq: TrainFreq) -> bool:
+        """Whether this rollout prefetches the next batch's targets while ``env`` steps."""
+        wanted = isinstance(env, SubprocVecEnv) if self.overlap_env_step == "auto" else bool(self.overlap_env_step)
+        return (wanted and env.num_envs == 1 and train_freq == TrainFreq(1, TrainFrequencyUnit.STEP)
+                and self.gradient_steps == 1 and not self.double_q and self._vec_normalize_env is None
+                and isinstance(self.replay_buffer, CompactReplayBuffer))
+
+    def collect_rollouts(self, env: VecEnv, callback: Any, train_freq: TrainFreq, replay_buffer: Any,
+                         action_noise: Any = None, learning_starts: int = 0, log_interval: int | None = None) -> Any:
+        if self._overlaps(env, train_freq):
+            env = _BeforeStepWait(env, self._prefetch_next_batch)
+        return super().collect_rollouts(env, callback, train_freq, replay_buffer, action_noise, learning_starts,
+                                        log_interval)
+
+    def _prefetch_next_batch(self) -> None:
+        """While the env steps: draw the batch the train step after this step will use (the same
+        calls to NumPy's global generator, in the same order, as :meth:`_sample` then makes), and
+        compute the target values of its rows that are already stored (not the newest)."""
+        buffer = self.replay_buffer
+        assert isinstance(buffer, CompactReplayBuffer)
+        steps_after = self.num_timesteps + 1
+        if steps_after <= self.learning_starts:
+            return  # no train step follows this one
+        newest = buffer.pos  # the slot this step's transition goes into
+        upper = buffer.buffer_size if buffer.full or newest + 1 == buffer.buffer_size else newest + 1
+        slots = np.random.randint(0, upper, size=self.batch_size)
+        if self.train_on_newest:
+            slots[0] = newest
+        envs = np.random.randint(0, high=buffer.n_envs, size=(len(slots),))
+        self._drawn_batch = (steps_after, slots, envs)
+        stored = slots != newest
+        if not stored.any():
+            return
+        frame_ids = buffer.next_frame_ids(slots[stored], envs[stored])
+        threads = torch.get_num_threads()
+        torch.set_num_threads(max(1, threads - 1))  # one core is the env's
+        try:
+            with torch.inference_mode():
+                self._cached_next_values(buffer.frames(frame_ids), frame_ids, prefetch=True)
+        finally:
+            torch.set_num_threads(threads)
 
     def _current(self, observations: dict[str, torch.Tensor], actions: torch.Tensor) -> torch.Tensor:
         """Q of the executed actions ``(B,)``, computing only their primitive and rotation."""
@@ -208,7 +279,7 @@ class PushGraspDQN(DQN):
             self.logger.record("train/target_values_reused", self.target_values_reused / looked_up)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_next_values", "_next_value_version"]
+        return [*super()._excluded_save_params(), "_next_values", "_next_value_version", "_drawn_batch", "_prefetched"]
 
     # -- acting ---------------------------------------------------------------------------------
     def _explore(self, observation: dict[str, np.ndarray], explore: np.ndarray) -> np.ndarray:
@@ -263,3 +334,22 @@ class PushGraspDQN(DQN):
         actions = self._explore(self._last_obs, np.ones(n_envs, dtype=bool))  # warm-up: always explore
         return actions, actions
 
+
+
+class _BeforeStepWait(VecEnvWrapper):
+    """``venv`` with ``hook()`` run after the actions are sent and before waiting for the step
+    (for an env stepping in another process, the hook runs while it steps)."""
+
+    def __init__(self, venv: VecEnv, hook: Any) -> None:
+        super().__init__(venv)
+        self._hook = hook
+
+    def reset(self) -> Any:
+        return self.venv.reset()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self.venv.step_async(actions)
+
+    def step_wait(self) -> Any:
+        self._hook()
+        return self.venv.step_wait()

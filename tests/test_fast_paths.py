@@ -243,3 +243,58 @@ def test_auto_precision_is_resolved_once_and_saved(tmp_path) -> None:
     assert model.policy._get_constructor_parameters()["precision"] == expected
     model.save(tmp_path / "model.zip")
     assert PushGraspDQN.load(tmp_path / "model.zip").q_net.precision == expected
+
+
+def _learn_on_tiny_pushgrasp(vec_env: str, overlap: bool | str) -> tuple[list[int], list[torch.Tensor], object]:
+    """24 steps of PushGraspDQN on a tiny real PushGrasp-v0, in a DummyVecEnv or a SubprocVecEnv."""
+    import gymnasium as gym
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from sb3_pushgrasp import PushGraspDQN
+
+    def make() -> gym.Env:
+        import sb3_pushgrasp  # noqa: F401  (registers the ids in a fresh worker)
+
+        return gym.make("PushGrasp-v0", heightmap_size=32, num_rotations=4, camera_image_size=(160, 120),
+                        num_objects=3, max_steps=6)
+
+    env = DummyVecEnv([make]) if vec_env == "dummy" else SubprocVecEnv([make], start_method="fork")
+    actions: list[int] = []
+
+    class Record(BaseCallback):
+        def _on_step(self) -> bool:
+            actions.append(int(self.locals["actions"][0]))
+            return True
+
+    model = PushGraspDQN("PushGraspPolicy", env, seed=0, learning_starts=4, batch_size=3, buffer_size=50,
+                         target_update_interval=5, overlap_env_step=overlap,
+                         policy_kwargs=dict(num_rotations=4, backbone="small", precision="fp32"))
+    model.learn(24, callback=Record())
+    env.close()
+    return actions, [p.detach().clone() for p in model.policy.parameters()], model
+
+
+def test_overlapping_the_env_step_learns_exactly_the_same() -> None:
+    """Prefetching the next batch's targets while the env steps (in another process, or in this
+    one when forced) draws the same batches and computes the same values: the same actions and
+    the same weights as the plain order, step for step. On one torch thread, bit for bit (the
+    prefetch runs on one thread fewer, so with several the values may differ in the last bit)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        _compare_overlapped_runs()
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _compare_overlapped_runs() -> None:
+    actions, weights, plain = _learn_on_tiny_pushgrasp("dummy", False)
+    assert plain.target_values_prefetched == 0 and plain.target_values_computed > 0
+    for vec_env, overlap in (("dummy", True), ("subprocess", "auto")):
+        overlapped_actions, overlapped_weights, model = _learn_on_tiny_pushgrasp(vec_env, overlap)
+        assert overlapped_actions == actions, vec_env
+        assert all(torch.equal(a, b) for a, b in zip(overlapped_weights, weights, strict=True)), vec_env
+        assert model.target_values_prefetched > 0, vec_env
+        assert (model.target_values_computed, model.target_values_reused) == (
+            plain.target_values_computed, plain.target_values_reused), vec_env
