@@ -24,32 +24,44 @@ import torch
 from bench_qnet import _synchronize  # the scripts sit side by side in benchmarks/
 
 
-def build_model(profile: str, device: str, precision: str | None, seed: int = 0, **overrides: object) -> object:
-    """PushGraspDQN for PushGrasp-v0 with the profile's config entry (no ImageNet weights: same timing)."""
+def build_model(profile: str, device: str, precision: str | None, seed: int = 0, env_process: bool = False,
+                **overrides: object) -> object:
+    """PushGraspDQN for PushGrasp-v0 with the profile's config entry (no ImageNet weights: same timing);
+    ``env_process``: the env in a ``SubprocVecEnv`` worker, so ``PushGraspDQN`` overlaps its step."""
+    from functools import partial
+
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
     from sb3_pushgrasp import PushGraspDQN
     from sb3_pushgrasp.experiments.config import default_config_path, load_config
     from sb3_pushgrasp.experiments.train import make_env
 
     config = load_config(default_config_path(profile), "PushGrasp-v0")
     policy_kwargs = {**config.policy_kwargs, "pretrained": False, **({"precision": precision} if precision else {})}
-    return PushGraspDQN(config.policy, make_env("PushGrasp-v0", config.env_kwargs, seed=seed), seed=seed,
-                        policy_kwargs=policy_kwargs, device=device, **{**config.algorithm_kwargs, **overrides})
+    make = partial(make_env, "PushGrasp-v0", config.env_kwargs, seed=seed)
+    env = SubprocVecEnv([make]) if env_process else make()
+    return PushGraspDQN(config.policy, env, seed=seed, policy_kwargs=policy_kwargs, device=device,
+                        **{**config.algorithm_kwargs, **overrides})
 
 
-def bench_learn(profile: str, steps: int, device: str, precision: str | None, seed: int = 0) -> float:
+def bench_learn(profile: str, steps: int, device: str, precision: str | None, seed: int = 0,
+                env_process: bool = False) -> float:
     """Wall seconds of ``model.learn(steps)`` with training from the first full batch on: every
-    step chooses (greedy or exploring, as in a run), steps the env, stores and trains once."""
+    step chooses (greedy or exploring, as in a run), steps the env, stores and trains once.
+    ``env_process``: the env steps in a worker process while the next batch's targets are computed."""
     from stable_baselines3.common.logger import configure
 
     from sb3_pushgrasp.experiments.config import default_config_path, load_config
 
     batch_size = int(load_config(default_config_path(profile), "PushGrasp-v0").algorithm_kwargs["batch_size"])
-    model = build_model(profile, device, precision, seed, learning_starts=batch_size)
+    model = build_model(profile, device, precision, seed, env_process, learning_starts=batch_size)
     model.set_logger(configure(None, []))
     start = time.perf_counter()
     model.learn(steps)
     _synchronize(device)
-    return time.perf_counter() - start
+    seconds = time.perf_counter() - start
+    model.get_env().close()
+    return seconds
 
 
 def bench_iteration(profile: str, iterations: int, warmup: int, device: str, buffered: int,
@@ -133,6 +145,8 @@ def main() -> None:
     parser.add_argument("--precision", choices=["fp32", "bf16"], help="override the config's precision")
     parser.add_argument("--learn-steps", type=int, default=0,
                         help="also time model.learn of this many steps, training from the first batch on (default: 0)")
+    parser.add_argument("--env-process", action="store_true",
+                        help="with --learn-steps: time it also with the env in a worker process (the overlapped step)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     device = torch.cuda.get_device_name() if args.device.startswith("cuda") else f"CPU, {args.threads} threads"
@@ -142,10 +156,13 @@ def main() -> None:
     print(f"{args.profile} profile on {device}, {precision}, median of {args.iterations} greedy iterations with "
           f"{args.buffered} transitions buffered: " + ", ".join(f"{key} {seconds:.3f} s" for key, seconds in result.items())
           + f"; next-state values from the target cache: {reused:.0%}", flush=True)
-    if args.learn_steps:
-        seconds = bench_learn(args.profile, args.learn_steps, args.device, args.precision)
-        print(f"{args.profile} profile on {device}, {precision}: {args.learn_steps} training steps (model.learn) in "
-              f"{seconds:.1f} s ({seconds / args.learn_steps:.3f} s per step)", flush=True)
+    for env_process in (False, True) if args.env_process else (False,):
+        if not args.learn_steps:
+            break
+        seconds = bench_learn(args.profile, args.learn_steps, args.device, args.precision, env_process=env_process)
+        where = "env in a worker process, step overlapped" if env_process else "env in this process"
+        print(f"{args.profile} profile on {device}, {precision}, {where}: {args.learn_steps} training steps "
+              f"(model.learn) in {seconds:.1f} s ({seconds / args.learn_steps:.3f} s per step)", flush=True)
     from sb3_pushgrasp.experiments.config import default_config_path, load_config
 
     kwargs = load_config(default_config_path(args.profile), "PushGrasp-v0").algorithm_kwargs

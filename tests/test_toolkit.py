@@ -86,7 +86,9 @@ def test_callback_groups_rolling_rate_and_episodes_with_two_envs(tmp_path):
     assert model.logger.name_to_value["grasp/rolling_success"] == pytest.approx(3 / 4)  # last 4 attempts: T T T F
     first, second = callback.finished
     assert (second["pushes"], second["grasps"], second["completion"]) == (0, 3, 1.0)  # env 0's episode ended second
-    assert first == {"pushes": 1, "grasps": 1, "completion": 1.0, "action_efficiency": 0.5, "reward": 1.3}
+    # Rewards are read as float32, as SB3's DummyVecEnv holds them, so 0.3 sums as float32's 0.3.
+    assert first == {"pushes": 1, "grasps": 1, "completion": 1.0, "action_efficiency": 0.5,
+                     "reward": pytest.approx(1.3, rel=1e-6)}
     assert second["action_efficiency"] == pytest.approx(2 / 3)
     rows = read_csv(tmp_path / "actions.csv")
     assert tuple(rows[0]) == CSV_COLUMNS and len(rows) == 6
@@ -223,6 +225,30 @@ def test_resume_is_faithful_same_rows_as_an_uninterrupted_run(tmp_path, capsys):
     assert main(["train", "--config", ten, "--log-dir", str(killed), *args22, "--resume"]) == 0
     assert read_csv(killed / "actions.csv") == read_csv(whole22 / "actions.csv")
     assert monitor_rows(killed / "monitor.csv") == monitor_rows(whole22 / "monitor.csv")
+
+
+def test_env_in_a_worker_process_gives_the_same_run_and_resumes(tmp_path, capsys):
+    """--env-process (the env steps in a SubprocVecEnv worker while the next batch's targets are
+    computed) logs the rows of an in-process run, and an interrupted one resumes exactly, the
+    episode in progress replayed in the worker. One torch thread, so values agree bit for bit."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        whole, split = tmp_path / "whole", tmp_path / "split"
+        args = ["--timesteps", "12", "--checkpoint-every", "100"]
+        assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(whole), *args]) == 0
+        interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtSixthStep")
+        assert main(["train", "--config", interrupted, "--log-dir", str(split), *args, "--env-process"]) == 130
+        capsys.readouterr()
+        assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(split), *args, "--resume",
+                     "--env-process"]) == 0
+        assert "resumed from step 6" in capsys.readouterr().out
+    finally:
+        torch.set_num_threads(threads)
+    assert read_csv(split / "actions.csv") == read_csv(whole / "actions.csv")
+    assert monitor_rows(split / "monitor.csv") == monitor_rows(whole / "monitor.csv")
 
 
 def test_resume_from_a_checkpoint_made_before_resume_states_and_compact_buffers(tmp_path, capsys):

@@ -141,7 +141,9 @@ class GraspMetricsCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         infos = self.locals["infos"]
-        rewards = np.asarray(self.locals["rewards"]).reshape(-1)
+        # float32 as SB3's DummyVecEnv holds them (a SubprocVecEnv hands on the env's float64): the
+        # same numbers in the log wherever the env runs, and the ones the replay buffer stores.
+        rewards = np.asarray(self.locals["rewards"], dtype=np.float32).reshape(-1)
         dones = np.asarray(self.locals["dones"]).reshape(-1)
         for env_index, info in enumerate(infos):
             if "primitive" in info:

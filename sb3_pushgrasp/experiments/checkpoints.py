@@ -18,6 +18,7 @@ Ctrl-C asks the run to stop.
 
 from __future__ import annotations
 
+import copy
 import os
 import pickle
 import random
@@ -27,6 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
@@ -121,21 +123,50 @@ def count_lines(path: str) -> int:
 
 
 # -- random state -------------------------------------------------------------------------------
-def _envs(model: Any) -> list[Any]:
-    return list(getattr(model.get_env(), "envs", []))
+class ResumableEnv(gym.Wrapper):
+    """The outermost wrapper of a training env: what checkpoints read and set, reached through a
+    VecEnv's ``env_method`` and ``get_attr``, so the env may run in this process
+    (``DummyVecEnv``) or in a worker (``SubprocVecEnv``)."""
+
+    def rng_states(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """The env's ``np_random`` state and its action space's."""
+        return (copy.deepcopy(self.unwrapped.np_random.bit_generator.state),
+                copy.deepcopy(self.action_space.np_random.bit_generator.state))
+
+    def set_rng_states(self, env_state: dict[str, Any], space_state: dict[str, Any]) -> None:
+        """Put back what :meth:`rng_states` gave."""
+        self.unwrapped.np_random.bit_generator.state = env_state
+        self.action_space.np_random.bit_generator.state = space_state
+
+    def replay_episode(self, start_state: dict[str, Any] | None, actions: list[int]) -> dict[str, np.ndarray]:
+        """:func:`replay_episode` on this env, through every wrapper (the Monitor sees the steps)."""
+        return replay_episode(self, start_state, actions)
+
+
+def _vec_env(model: Any) -> Any:
+    """The model's VecEnv, whose envs must be :class:`ResumableEnv` (``train`` wraps them)."""
+    venv = model.get_env()
+    if venv is None:
+        raise ValueError("the model has no env: checkpoints need the training env")
+    return venv
+
+
+def _start_states(model: Any, indices: list[int] | None = None) -> list[dict[str, Any] | None]:
+    """Each env's ``episode_start_state`` (the generator state its current scene was drawn from)."""
+    return list(_vec_env(model).get_attr("episode_start_state", indices))
 
 
 def capture_rng(model: Any) -> dict[str, Any]:
     """Every generator a run draws from: global NumPy, Python, torch (and CUDA), each env's
     ``np_random`` and action space, and the model's action space."""
-    envs = _envs(model)
+    envs = _vec_env(model).env_method("rng_states")
     return {
         "numpy": np.random.get_state(),
         "python": random.getstate(),
         "torch": torch.get_rng_state(),
         "cuda": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else None,
-        "env": [env.unwrapped.np_random.bit_generator.state for env in envs],
-        "env_action_space": [env.action_space.np_random.bit_generator.state for env in envs],
+        "env": [env_state for env_state, _ in envs],
+        "env_action_space": [space_state for _, space_state in envs],
         "action_space": model.action_space.np_random.bit_generator.state,
     }
 
@@ -147,9 +178,11 @@ def restore_rng(model: Any, rng: dict[str, Any]) -> None:
     torch.set_rng_state(rng["torch"])
     if rng["cuda"] is not None and torch.cuda.is_available():
         torch.cuda.set_rng_state_all(rng["cuda"])
-    for env, env_state, space_state in zip(_envs(model), rng["env"], rng["env_action_space"], strict=True):
-        env.unwrapped.np_random.bit_generator.state = env_state
-        env.action_space.np_random.bit_generator.state = space_state
+    venv = _vec_env(model)
+    if venv.num_envs != len(rng["env"]):
+        raise ValueError(f"the checkpoint has {len(rng['env'])} env(s), the run {venv.num_envs}")
+    for index, (env_state, space_state) in enumerate(zip(rng["env"], rng["env_action_space"], strict=True)):
+        venv.env_method("set_rng_states", env_state, space_state, indices=[index])
     model.action_space.np_random.bit_generator.state = rng["action_space"]
 
 
@@ -203,16 +236,16 @@ class RunCheckpoints(BaseCallback):
     def _on_training_start(self) -> None:
         self._saved_at, self._saved_time = self.num_timesteps, time.monotonic()
         if not self.episodes:
-            self.episodes = [_Episode(env.unwrapped.episode_start_state) for env in _envs(self.model)]
+            self.episodes = [_Episode(state) for state in _start_states(self.model)]
 
     def _on_step(self) -> bool:
         actions = np.asarray(self.locals["actions"]).reshape(-1)
         dones = np.asarray(self.locals["dones"]).reshape(-1)
-        for index, env in enumerate(_envs(self.model)):
+        for index, episode in enumerate(self.episodes):
             if dones[index]:  # the vec env has reset it: a new episode from a new scene
-                self.episodes[index] = _Episode(env.unwrapped.episode_start_state)
+                self.episodes[index] = _Episode(_start_states(self.model, [index])[0])
             else:
-                self.episodes[index].actions.append(int(actions[index]))
+                episode.actions.append(int(actions[index]))
         return True
 
     def _due(self) -> bool:
@@ -276,10 +309,11 @@ def replay_episode(env: Any, start_state: dict[str, Any] | None, actions: list[i
 
 def restore_run(model: Any, state: ResumeState, metrics: Any, checkpoints: RunCheckpoints) -> None:
     """Replay each env's current episode, then put back the generators and the callbacks' counts."""
-    envs = _envs(model)
-    if len(envs) != len(state.episodes):
-        raise ValueError(f"the checkpoint has {len(state.episodes)} env(s), the run {len(envs)}")
-    observations = [replay_episode(env, e["start_state"], e["actions"]) for env, e in zip(envs, state.episodes, strict=True)]
+    venv = _vec_env(model)
+    if venv.num_envs != len(state.episodes):
+        raise ValueError(f"the checkpoint has {len(state.episodes)} env(s), the run {venv.num_envs}")
+    observations = [venv.env_method("replay_episode", e["start_state"], e["actions"], indices=[index])[0]
+                    for index, e in enumerate(state.episodes)]
     model._last_obs = {key: np.stack([o[key] for o in observations]) for key in observations[0]}
     model._last_original_obs = model._last_obs
     model._last_episode_starts = np.array([not e["actions"] for e in state.episodes])

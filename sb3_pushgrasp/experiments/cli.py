@@ -51,7 +51,7 @@ def _train(args: argparse.Namespace) -> int:
 
     result = train(args.env, args.config, args.profile, args.timesteps, args.seed, args.log_dir, args.device, args.resume,
                    args.checkpoint_every, args.keep_buffers, progress_seconds=args.progress_seconds,
-                   checkpoint_minutes=args.checkpoint_minutes)
+                   checkpoint_minutes=args.checkpoint_minutes, env_process=args.env_process)
     if result.interrupted:
         return 130
     print(f"trained {result.timesteps} steps; model: {result.model_path}; logs: {result.log_dir}")
@@ -253,6 +253,9 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--log-dir", help="run folder (default: runs/<env>_<profile>_seed<seed>)")
     train.add_argument("--device", default="auto", help="torch device (default: auto)")
     train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --log-dir")
+    train.add_argument("--env-process", action="store_true",
+                       help="step the env in a worker process, overlapped with the next batch's target values "
+                            "(the same run, faster on 2 or more cores)")
     train.add_argument("--checkpoint-every", type=int, default=500,
                        help="a checkpoint at every multiple of this many steps (default: 500)")
     train.add_argument("--checkpoint-minutes", type=float, default=10.0,
