@@ -45,23 +45,24 @@ def build_model(profile: str, device: str, precision: str | None, seed: int = 0,
 
 
 def bench_learn(profile: str, steps: int, device: str, precision: str | None, seed: int = 0,
-                env_process: bool = False) -> float:
-    """Wall seconds of ``model.learn(steps)`` with training from the first full batch on: every
+                env_process: bool = False, buffered: int = 1500) -> tuple[float, int, int]:
+    """Seconds per step of ``model.learn(steps)`` after 5 warm-up steps and ``buffered``
+    transitions added to the replay buffer (a run's middle, where few targets are cached): every
     step chooses (greedy or exploring, as in a run), steps the env, stores and trains once.
-    ``env_process``: the env steps in a worker process while the next batch's targets are computed."""
+    ``env_process``: the env steps in a worker process while the next batch's targets are computed.
+    Also returns the next-state values computed, and how many of them while the env stepped."""
     from stable_baselines3.common.logger import configure
 
-    from sb3_pushgrasp.experiments.config import default_config_path, load_config
-
-    batch_size = int(load_config(default_config_path(profile), "PushGrasp-v0").algorithm_kwargs["batch_size"])
-    model = build_model(profile, device, precision, seed, env_process, learning_starts=batch_size)
+    model = build_model(profile, device, precision, seed, env_process, learning_starts=4)
     model.set_logger(configure(None, []))
+    model.learn(5)  # starts the worker, picks kernels, sets the last observation
+    prefill(model, model._last_obs, buffered, seed)  # type: ignore[attr-defined]
     start = time.perf_counter()
-    model.learn(steps)
+    model.learn(steps, reset_num_timesteps=False)
     _synchronize(device)
-    seconds = time.perf_counter() - start
+    seconds = (time.perf_counter() - start) / steps
     model.get_env().close()
-    return seconds
+    return seconds, model.target_values_computed, model.target_values_prefetched
 
 
 def bench_iteration(profile: str, iterations: int, warmup: int, device: str, buffered: int,
@@ -144,7 +145,7 @@ def main() -> None:
                         help="transitions in the replay buffer before timing (default: 1500, a 3000-action run's middle)")
     parser.add_argument("--precision", choices=["fp32", "bf16"], help="override the config's precision")
     parser.add_argument("--learn-steps", type=int, default=0,
-                        help="also time model.learn of this many steps, training from the first batch on (default: 0)")
+                        help="also time model.learn of this many steps after --buffered transitions (default: 0)")
     parser.add_argument("--env-process", action="store_true",
                         help="with --learn-steps: time it also with the env in a worker process (the overlapped step)")
     args = parser.parse_args()
@@ -159,10 +160,13 @@ def main() -> None:
     for env_process in (False, True) if args.env_process else (False,):
         if not args.learn_steps:
             break
-        seconds = bench_learn(args.profile, args.learn_steps, args.device, args.precision, env_process=env_process)
+        seconds, computed, prefetched = bench_learn(args.profile, args.learn_steps, args.device, args.precision,
+                                                    env_process=env_process, buffered=args.buffered)
         where = "env in a worker process, step overlapped" if env_process else "env in this process"
-        print(f"{args.profile} profile on {device}, {precision}, {where}: {args.learn_steps} training steps "
-              f"(model.learn) in {seconds:.1f} s ({seconds / args.learn_steps:.3f} s per step)", flush=True)
+        print(f"{args.profile} profile on {device}, {precision}, {where}, {args.buffered} transitions buffered: "
+              f"model.learn of {args.learn_steps} steps in {seconds * args.learn_steps:.1f} s, {seconds:.3f} s per step "
+              f"({computed} next-state values "
+              f"computed, {prefetched} of them while the env stepped)", flush=True)
     from sb3_pushgrasp.experiments.config import default_config_path, load_config
 
     kwargs = load_config(default_config_path(args.profile), "PushGrasp-v0").algorithm_kwargs

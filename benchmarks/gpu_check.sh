@@ -2,7 +2,9 @@
 # GPU check: on a CUDA machine with the project installed (README's install line; nothing more is
 # installed here), print in bf16 and fp32 the paper profile's full Q inference (ours and the
 # VPG-style loop), one training iteration (choose, env step, train step) and the wall time of 100
-# training steps. About 5 minutes on one H100-class GPU. Run from the repository root:
+# training steps, with the env in this process and then in a worker process (its step overlapped
+# with the next batch's targets). Not yet run on a GPU (none was lent so far), so its time there is
+# unmeasured; the CPU dry run below takes about 2 minutes. Run from the repository root:
 #
 #   bash benchmarks/gpu_check.sh            # the paper profile on cuda
 #   PROFILE=fast DEVICE=cpu STEPS=10 bash benchmarks/gpu_check.sh   # a quick dry run anywhere
@@ -25,5 +27,5 @@ EOF
 "$PYTHON" benchmarks/bench_qnet.py inference --profile "$PROFILE" --device "$DEVICE" --repeats 3 --chunks 4 16
 for precision in bf16 fp32; do
   "$PYTHON" benchmarks/bench_iteration.py --profile "$PROFILE" --device "$DEVICE" --precision "$precision" \
-    --iterations "$ITERATIONS" --warmup 2 --buffered 200 --learn-steps "$STEPS"
+    --iterations "$ITERATIONS" --warmup 2 --buffered 200 --learn-steps "$STEPS" --env-process
 done
