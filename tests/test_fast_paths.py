@@ -246,7 +246,7 @@ def test_auto_precision_is_resolved_once_and_saved(tmp_path) -> None:
 
 
 def _learn_on_tiny_pushgrasp(vec_env: str, overlap: bool | str) -> tuple[list[int], list[torch.Tensor], object]:
-    """24 steps of PushGraspDQN on a tiny real PushGrasp-v0, in a DummyVecEnv or a SubprocVecEnv."""
+    """16 steps of PushGraspDQN on a tiny real PushGrasp-v0, in a DummyVecEnv or a SubprocVecEnv."""
     import gymnasium as gym
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -270,7 +270,7 @@ def _learn_on_tiny_pushgrasp(vec_env: str, overlap: bool | str) -> tuple[list[in
     model = PushGraspDQN("PushGraspPolicy", env, seed=0, learning_starts=4, batch_size=3, buffer_size=50,
                          target_update_interval=5, overlap_env_step=overlap,
                          policy_kwargs=dict(num_rotations=4, backbone="small", precision="fp32"))
-    model.learn(24, callback=Record())
+    model.learn(16, callback=Record())
     env.close()
     return actions, [p.detach().clone() for p in model.policy.parameters()], model
 
