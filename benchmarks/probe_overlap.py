@@ -19,20 +19,11 @@ import torch
 from bench_iteration import build_model  # the scripts sit side by side in benchmarks/
 
 
-def make_fast_env() -> object:
-    from sb3_pushgrasp.experiments.config import default_config_path, load_config
-    from sb3_pushgrasp.experiments.train import make_env
-
-    return make_env("PushGrasp-v0", load_config(default_config_path("fast"), "PushGrasp-v0").env_kwargs, seed=0)
-
-
 def probe(mode: str, repeats: int, values: int) -> dict[str, float]:
     """Median seconds of ``env`` (one step), ``targets`` (``values`` next-state values) and
     ``overlapped`` (both at once)."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
-    model = build_model("fast", "cpu", None)
-    venv = SubprocVecEnv([make_fast_env]) if mode == "process" else DummyVecEnv([make_fast_env])
+    model = build_model("fast", "cpu", None, env_process=mode == "process")
+    venv = model.get_env()  # a SubprocVecEnv, or the DummyVecEnv SB3 wraps an env in
     obs = venv.reset()
     frames = [{key: torch.as_tensor(value) for key, value in obs.items()} for _ in range(values)]
     action, _ = model.predict(obs, deterministic=True)
