@@ -141,7 +141,7 @@ def train(
     :param env_overrides, policy_overrides, algorithm_overrides: keyword arguments that replace the
         config's (tests use them to shrink a run).
     :param env_process: step the env in a worker process, so each step overlaps the next batch's
-        target values (the same run; about 1.3x faster per step on a 2-core CPU).
+        target values (the same run; 1.24x to 1.25x faster per step on a 2-core CPU).
     """
     profile = resolve_profile(profile, device)
     path = config_path or str(default_config_path(profile))
@@ -196,14 +196,14 @@ def _resumable_env(env_id: str, env_kwargs: dict[str, Any], log_dir: str, seed: 
     return ResumableEnv(make_env(env_id, env_kwargs, log_dir, seed, append_monitor=append_monitor))
 
 
-def _new_model(config: TrainConfig, env: gym.Env, seed: int, device: str, verbose: int, log_dir: str) -> Any:
+def _new_model(config: TrainConfig, env: Any, seed: int, device: str, verbose: int, log_dir: str) -> Any:
     from sb3_pushgrasp.dqn import PushGraspDQN
 
     return PushGraspDQN(config.policy, env, policy_kwargs=config.policy_kwargs, seed=seed, device=device,
                         verbose=verbose, tensorboard_log=_tensorboard_dir(log_dir), **config.algorithm_kwargs)
 
 
-def _resume(checkpoint: tuple[int, Path], state: ResumeState | None, env: gym.Env, device: str, log_dir: str,
+def _resume(checkpoint: tuple[int, Path], state: ResumeState | None, env: Any, device: str, log_dir: str,
             metrics: Any, checkpoints: RunCheckpoints) -> Any:
     """The checkpointed model with its replay buffer, the CSV cut back, the episode replayed."""
     from sb3_pushgrasp.buffers import CompactReplayBuffer
