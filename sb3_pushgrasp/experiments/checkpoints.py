@@ -11,6 +11,10 @@ Resuming rebuilds that episode by replaying those actions from the same scene (t
 deterministic), then restores the generators, so the run goes on as if it had not stopped: the
 same scenes, the same actions, the same rows in ``actions.csv``.
 
+The env state is read and set through the VecEnv (``env_method``, ``get_attr``) on a
+:class:`ResumableEnv`, the outermost wrapper ``train`` gives each env, so the env may step in
+this process or in a ``SubprocVecEnv`` worker.
+
 Checkpoints come at absolute multiples of ``every_steps`` (step 500, 1000, ... however often the
 run was resumed), after ``every_seconds`` of wall-clock time since the last one, and when a
 Ctrl-C asks the run to stop.
