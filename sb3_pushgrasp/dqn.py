@@ -124,7 +124,8 @@ class PushGraspDQN(DQN):
     def _sample(self, batch_size: int) -> Any:
         """A training batch: SB3's uniform draw, whose first row is the newest transition where
         ``train_on_newest`` (of one env, drawn as SB3 draws envs, when there are several); the
-        same random numbers are drawn either way."""
+        same random numbers are drawn either way. The batch drawn ahead for this step while the
+        env stepped (:meth:`_prefetch_next_batch`) is used where there is one."""
         buffer = self.replay_buffer
         assert buffer is not None
         drawn, self._drawn_batch = self._drawn_batch, None
@@ -333,7 +334,6 @@ class PushGraspDQN(DQN):
         assert self._last_obs is not None and isinstance(self._last_obs, dict)
         actions = self._explore(self._last_obs, np.ones(n_envs, dtype=bool))  # warm-up: always explore
         return actions, actions
-
 
 
 class _BeforeStepWait(VecEnvWrapper):

@@ -126,12 +126,12 @@ def _input_foldable(norm: nn.Module, relu: nn.Module, conv: nn.Module) -> bool:
             and conv.groups == 1 and conv.padding_mode == "zeros")
 
 
-def input_fold_plan(module: nn.Module, prefix: str = "") -> list[tuple[str, str, str]]:
+def input_fold_plan(module: nn.Module) -> list[tuple[str, str, str]]:
     """``(norm, relu, conv)`` paths where a tracking, affine ``BatchNorm2d`` feeds a ``ReLU`` that
     feeds a 1x1 convolution without padding: DenseNet's ``norm1 -> relu1 -> conv1`` and
     transitions, the FCN head's first norm. Norms that :func:`fold_plan` folds are left out."""
     folded = {norm for _, norm in fold_plan(module)}
-    return [triple for triple in _input_triples(module, prefix) if triple[0] not in folded]
+    return [triple for triple in _input_triples(module, "") if triple[0] not in folded]
 
 
 def _input_triples(module: nn.Module, prefix: str) -> list[tuple[str, str, str]]:
@@ -274,7 +274,7 @@ class InferenceCopy:
         return all(old.device == new.device and old.shape == new.shape and torch.equal(old, new)
                    for old, new in zip(self._snapshot, state, strict=True))
 
-    def _build(self, module: nn.Module) -> None:
+    def _build(self, module: nn.Module, source: dict[str, torch.Tensor]) -> None:
         """The copy's structure (folded norms gone, input-side norms as clamps, ReLUs fused), then
         its values from :meth:`_refresh`."""
         folded = fold_batch_norms(copy.deepcopy(module).eval())
@@ -294,11 +294,11 @@ class InferenceCopy:
         computed = set(after) | set(before) | {norm for norm, _, _ in inputs}
         self._direct = [(name, tensor) for name, tensor in self._copy.state_dict(keep_vars=True).items()
                         if name.rpartition(".")[0] not in computed]
-        self._refresh(module)
+        self._refresh(module, source)
 
-    def _refresh(self, module: nn.Module) -> None:
+    def _refresh(self, module: nn.Module, source: dict[str, torch.Tensor]) -> None:
+        """Write the copy's values from ``module`` (whose ``state_dict()`` is ``source``)."""
         assert self._copy is not None
-        source = module.state_dict()
         for name, tensor in self._direct:
             tensor.copy_(source[name])
         for conv_path, after, before in self._convs:
@@ -311,14 +311,15 @@ class InferenceCopy:
 
     def get(self, module: nn.Module) -> nn.Module:
         """The folded copy of ``module`` as its weights are now."""
-        state = [tensor.detach() for tensor in module.state_dict().values()]
+        source = module.state_dict()  # read once: compared here, copied from by _refresh
+        state = [tensor.detach() for tensor in source.values()]
         if self._copy is None or not self._unchanged(state):
             with torch.inference_mode(False), torch.no_grad():  # ordinary tensors, usable everywhere
                 same_structure = self._snapshot is not None and [t.shape for t in self._snapshot] == [t.shape for t in state]
                 self._snapshot = [tensor.clone() for tensor in state]
                 if self._copy is None or not same_structure:
-                    self._build(module)
+                    self._build(module, source)
                 else:
-                    self._refresh(module)
+                    self._refresh(module, source)
             self.builds += 1
         return self._copy
