@@ -54,6 +54,28 @@ def test_table_grids_give_the_same_pixels_as_grids_made_per_call(num_rotations, 
     assert torch.equal(rotate(images, wrapped, num_rotations), rotate(images, indices, num_rotations))
 
 
+def test_all_rotations_in_order_and_cropped_unrotation_give_the_same_pixels():
+    """A full inference passes every rotation in order (the table is used as it is), and unrotate
+    may sample only the centre crop: both give the pixels of grids made per call, cropped after."""
+    torch.manual_seed(0)
+    num_rotations, size, before, length = 8, 40, 6, 28
+    images = torch.randn(num_rotations, 2, size, size)
+    order = list(range(num_rotations))
+    angles = 2 * math.pi * torch.arange(num_rotations, dtype=torch.float32) / num_rotations
+    for inverse, mode, function in ((False, "nearest", rotate), (True, "bilinear", unrotate)):
+        expected = F.grid_sample(images, rotation_grid(angles, size, inverse=inverse), mode=mode,
+                                 padding_mode="zeros", align_corners=False)
+        assert torch.equal(function(images, order, num_rotations), expected)
+    whole = unrotate(images, order, num_rotations)
+    cropped = unrotate(images, order, num_rotations, crop=(before, length))
+    assert cropped.shape == (num_rotations, 2, length, length)
+    assert torch.equal(cropped, crop_center(whole, length, before))
+    assert torch.equal(unrotate(images[2:5], [2, 7, 2], num_rotations, crop=(before, length)),
+                       crop_center(unrotate(images[2:5], [2, 7, 2], num_rotations), length, before))
+    with pytest.raises(ValueError, match="does not fit"):
+        unrotate(images, order, num_rotations, crop=(30, 20))
+
+
 def test_unrotate_inverts_rotate():
     size = 72
     rows, cols = torch.meshgrid(torch.arange(size, dtype=torch.float32), torch.arange(size, dtype=torch.float32),

@@ -21,7 +21,7 @@ from torch import nn
 from sb3_pushgrasp.policies.backbones import BACKBONES
 from sb3_pushgrasp.policies.fcn import PrimitiveFCN, normalize_color, normalize_height
 from sb3_pushgrasp.policies.inference import InferenceCopy
-from sb3_pushgrasp.policies.rotation import crop_center, pad_to_diagonal, rotate, unrotate
+from sb3_pushgrasp.policies.rotation import pad_to_diagonal, rotate, unrotate
 
 __all__ = ["PRECISIONS", "PushGraspQNetwork", "check_spaces", "resolve_precision"]
 
@@ -146,10 +146,13 @@ class PushGraspQNetwork(QNetwork):
             return torch.autocast(device_type=self.device.type, dtype=torch.bfloat16)
         return nullcontext()
 
+    def _uses_inference_copies(self) -> bool:
+        return not (self.training or torch.is_grad_enabled())
+
     def _fcn_runners(self) -> list[Callable[[torch.Tensor, torch.Tensor], torch.Tensor]]:
         """Per primitive, ``(color, height) -> maps``: the FCN under autocast where gradients or
         training mode need it, else its batch-norm-folded inference copy in the working precision."""
-        if self.training or torch.is_grad_enabled():
+        if not self._uses_inference_copies():
             return [partial(self._autocast_forward, fcn) for fcn in self.fcns]
         return [partial(_forward_in, cache.get(fcn), cache.dtype)
                 for cache, fcn in zip(self._inference_copies, self.fcns, strict=True)]
@@ -165,15 +168,19 @@ class PushGraspQNetwork(QNetwork):
         with self._autocast():
             return fcn(color, height)
 
+    def _trunk_inputs(self, color: torch.Tensor, height: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Rotated colour and height as every FCN runner reads them, made once for all primitives:
+        channels-last where set, in the inference copies' working precision where they run."""
+        dtype = self._inference_copies[0].dtype if self._uses_inference_copies() else color.dtype
+        layout = torch.channels_last if self.channels_last else torch.contiguous_format
+        return color.to(dtype=dtype, memory_format=layout), height.to(dtype=dtype, memory_format=layout)
+
     def _run(self, fcn: Callable[[torch.Tensor, torch.Tensor], torch.Tensor], color: torch.Tensor, height: torch.Tensor,
              rotations: torch.Tensor, before: int) -> torch.Tensor:
-        """One FCN runner on rotated colour ``(N, 3, D, D)`` and height ``(N, 1, D, D)``; un-rotated,
-        cropped maps ``(N, S, S)``."""
-        if self.channels_last:
-            color = color.contiguous(memory_format=torch.channels_last)
-            height = height.contiguous(memory_format=torch.channels_last)
-        maps = unrotate(fcn(color, height).float(), rotations, self.num_rotations)
-        return crop_center(maps, self.size, before)[:, 0]
+        """One FCN runner on rotated colour ``(N, 3, D, D)`` and height ``(N, 1, D, D)`` (from
+        :meth:`_trunk_inputs`); un-rotated maps ``(N, S, S)``, only the crop of the observation sampled."""
+        maps = unrotate(fcn(color, height).float(), rotations, self.num_rotations, crop=(before, self.size))
+        return maps[:, 0]
 
     # -- Q maps ---------------------------------------------------------------------------------
     def q_maps(self, obs: dict[str, torch.Tensor], primitives: Sequence[int] | None = None,
@@ -191,8 +198,9 @@ class PushGraspQNetwork(QNetwork):
         angle_index = torch.as_tensor(rotations, device=self.device)[slot]
         for start in range(0, len(sample), self.rotation_chunk):
             part = slice(start, start + self.rotation_chunk)
-            rotated_color = rotate(color[sample[part]], angle_index[part], self.num_rotations)
-            rotated_height = rotate(height[sample[part]], angle_index[part], self.num_rotations)
+            rotated_color, rotated_height = self._trunk_inputs(
+                rotate(color[sample[part]], angle_index[part], self.num_rotations),
+                rotate(height[sample[part]], angle_index[part], self.num_rotations))
             for p_slot, primitive in enumerate(primitives):
                 maps = self._run(runners[primitive], rotated_color, rotated_height, angle_index[part], before)
                 out[sample[part], p_slot, slot[part]] = maps
@@ -209,7 +217,8 @@ class PushGraspQNetwork(QNetwork):
         for primitive in range(self.num_primitives):
             chosen = torch.nonzero(primitives == primitive, as_tuple=True)[0]
             if len(chosen):
-                maps = self._run(runners[primitive], rotated_color[chosen], rotated_height[chosen], rotations[chosen], before)
+                inputs = self._trunk_inputs(rotated_color[chosen], rotated_height[chosen])
+                maps = self._run(runners[primitive], *inputs, rotations[chosen], before)
                 out = out.index_put((chosen,), maps)
         return out
 

@@ -69,15 +69,26 @@ def _angles(rotations: Sequence[int] | torch.Tensor, num_rotations: int, device:
 
 
 @lru_cache(maxsize=_TABLES)
-def _grid_table(num_rotations: int, size: int, device: torch.device, inverse: bool) -> torch.Tensor:
-    """:func:`rotation_grid` of every rotation index ``0 .. R-1``: ``(R, size, size, 2)`` float32."""
+def _grid_table(num_rotations: int, size: int, device: torch.device, inverse: bool,
+                crop: tuple[int, int] | None = None) -> torch.Tensor:
+    """:func:`rotation_grid` of every rotation index ``0 .. R-1``: ``(R, size, size, 2)`` float32;
+    with ``crop = (before, length)`` only its rows and columns ``before .. before + length - 1``."""
     with torch.inference_mode(False), torch.no_grad():  # an ordinary tensor, usable in any mode
-        return rotation_grid(_angles(list(range(num_rotations)), num_rotations, device), size, inverse)
+        table = rotation_grid(_angles(list(range(num_rotations)), num_rotations, device), size, inverse)
+        if crop is not None:
+            before, length = crop
+            table = table[:, before:before + length, before:before + length].contiguous()
+        return table
 
 
-def _indices(rotations: Sequence[int] | torch.Tensor, num_rotations: int, device: torch.device) -> torch.Tensor:
-    """Rows of a grid table: rotation indices modulo R (angles repeat every R)."""
-    return torch.as_tensor(rotations, dtype=torch.long, device=device).reshape(-1) % num_rotations
+def _table_rows(table: torch.Tensor, rotations: Sequence[int] | torch.Tensor, dtype: torch.dtype) -> torch.Tensor:
+    """The grids of ``rotations`` (indices modulo R) from a table, in ``dtype``. Where they are
+    every row in order (a full inference of one observation), the table itself: no copy."""
+    num_rotations = table.shape[0]
+    index = torch.as_tensor(rotations, dtype=torch.long, device=table.device).reshape(-1) % num_rotations
+    if len(index) == num_rotations and torch.equal(index, torch.arange(num_rotations, device=table.device)):
+        return table.to(dtype)
+    return table[index].to(dtype)
 
 
 def rotate(images: torch.Tensor, rotations: Sequence[int] | torch.Tensor, num_rotations: int,
@@ -88,14 +99,19 @@ def rotate(images: torch.Tensor, rotations: Sequence[int] | torch.Tensor, num_ro
         ``2 pi r_n / R`` lies along +column.
     :param mode: ``grid_sample`` interpolation; ``"nearest"`` keeps heights and colours exact.
     """
-    index = _indices(rotations, num_rotations, images.device)
-    grid = _grid_table(num_rotations, images.shape[-1], images.device, False)[index].to(images.dtype)
+    grid = _table_rows(_grid_table(num_rotations, images.shape[-1], images.device, False), rotations, images.dtype)
     return F.grid_sample(images, grid, mode=mode, padding_mode="zeros", align_corners=False)
 
 
 def unrotate(maps: torch.Tensor, rotations: Sequence[int] | torch.Tensor, num_rotations: int,
-             mode: str = "bilinear") -> torch.Tensor:
-    """Inverse of :func:`rotate` for network outputs ``(N, C, D, D)``: back onto the original pixels."""
-    index = _indices(rotations, num_rotations, maps.device)
-    grid = _grid_table(num_rotations, maps.shape[-1], maps.device, True)[index].to(maps.dtype)
+             mode: str = "bilinear", crop: tuple[int, int] | None = None) -> torch.Tensor:
+    """Inverse of :func:`rotate` for network outputs ``(N, C, D, D)``: back onto the original pixels.
+
+    :param crop: ``(before, size)``: sample only the centre crop ``(N, C, size, size)`` that
+        :func:`crop_center` would cut from the whole result (the same values, fewer samples).
+    """
+    if crop is not None and not (crop[0] >= 0 and crop[1] >= 1 and crop[0] + crop[1] <= maps.shape[-1]):
+        raise ValueError(f"crop (before, size) = {crop!r} does not fit maps of side {maps.shape[-1]}")
+    table = _grid_table(num_rotations, maps.shape[-1], maps.device, True, None if crop is None else tuple(crop))
+    grid = _table_rows(table, rotations, maps.dtype)
     return F.grid_sample(maps, grid, mode=mode, padding_mode="zeros", align_corners=False)
