@@ -13,6 +13,7 @@ import argparse
 import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 import torch
@@ -123,7 +124,7 @@ def bench_train(profile: str, repeats: int, batch_size: int) -> None:
     class SpacesOnly(gym.Env):
         observation_space, action_space = observation, action
 
-    results = {}
+    models = {}
     for algorithm in (PushGraspDQN, DQN):
         model = algorithm("PushGraspPolicy", SpacesOnly(), policy_kwargs=kwargs, buffer_size=32, learning_starts=0, seed=0)
         model.set_logger(configure(None, []))
@@ -132,10 +133,30 @@ def bench_train(profile: str, repeats: int, batch_size: int) -> None:
             obs = {"color": rng.integers(0, 256, (1, 3, size, size), dtype=np.uint8),
                    "height": rng.uniform(0, 0.06, (1, 1, size, size)).astype(np.float32)}
             model.replay_buffer.add(obs, obs, rng.integers(action.n, size=(1, 1)), np.zeros(1), np.zeros(1), [{}])
-        results[algorithm.__name__] = timed(lambda model=model: train_without_reuse(model, batch_size), repeats)
-    for name, seconds in results.items():
-        print(f"{profile} train step, batch {batch_size}, {kwargs}: {name} {seconds:.3f} s")
-    print(f"{profile} train step speed-up: {results['DQN'] / results['PushGraspDQN']:.2f}x")
+        models[algorithm.__name__] = model
+    times = paired_times({name: partial(train_without_reuse, model, batch_size) for name, model in models.items()},
+                         repeats)
+    for name, seconds in times.items():
+        print(f"{profile} train step, batch {batch_size}, {kwargs}: {name} {statistics.median(seconds):.3f} s "
+              f"(median of {repeats})")
+    ratios = sorted(plain / ours for plain, ours in zip(times["DQN"], times["PushGraspDQN"], strict=True))
+    print(f"{profile} train step speed-up: {statistics.median(ratios):.2f}x (median of {repeats} back-to-back pairs; "
+          f"lowest {ratios[0]:.2f}x, highest {ratios[-1]:.2f}x)")
+
+
+def paired_times(functions: dict[str, Callable[[], object]], repeats: int) -> dict[str, list[float]]:
+    """Wall seconds of each function over ``repeats`` rounds, the functions called one right after
+    the other in every round (after one warm-up call each), so a round's ratio compares them on the
+    same machine state: this CPU's speed drifts by up to 3x within minutes."""
+    for function in functions.values():
+        function()
+    times: dict[str, list[float]] = {name: [] for name in functions}
+    for _ in range(repeats):
+        for name, function in functions.items():
+            start = time.perf_counter()
+            function()
+            times[name].append(time.perf_counter() - start)
+    return times
 
 
 def train_without_reuse(model: object, batch_size: int) -> None:
