@@ -12,6 +12,7 @@ from stable_baselines3.common.utils import polyak_update
 from torch import nn
 
 from sb3_pushgrasp.policies.backbones import can_fold_zoom, make_trunk, zoomed_conv2d
+from sb3_pushgrasp.policies.fcn import upsample_bilinear
 from sb3_pushgrasp.policies.inference import fold_batch_norms
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 
@@ -65,6 +66,16 @@ def test_zoom_fold_is_refused_where_it_would_be_wrong() -> None:
     expected = trunk.features(F.interpolate(images.expand(-1, 3, -1, -1), scale_factor=2, mode="nearest"))
     torch.testing.assert_close(trunk(images, 2), expected)
 
+
+@pytest.mark.parametrize(("shape", "size"), [((16, 1, 40, 40), 160), ((2, 3, 7, 5), 33)])
+def test_bf16_upsampling_in_fp32_is_bit_identical(shape: tuple[int, ...], size: int) -> None:
+    """Inference upsamples bf16 maps in fp32 and rounds once: the same bits as the bf16 kernel."""
+    torch.manual_seed(0)
+    maps = (torch.randn(shape) * 5).bfloat16()
+    with torch.no_grad():
+        fast = upsample_bilinear(maps, size)
+    assert fast.dtype == torch.bfloat16 and fast.shape == (*shape[:2], size, size)
+    assert torch.equal(fast, F.interpolate(maps, size=(size, size), mode="bilinear", align_corners=False))
 
 @pytest.mark.parametrize(("backbone", "folds"), [("resnet18", 1 + 2), ("densenet121", 1 + 58)])
 def test_fold_batch_norms_keeps_the_function(backbone: str, folds: int) -> None:
