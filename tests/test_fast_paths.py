@@ -121,7 +121,7 @@ def test_densenet_inference_copy_keeps_the_function(signs: str) -> None:
     is left), writes dense blocks into one buffer and fuses ReLUs: the same maps up to fp32
     rounding, with norms of positive scale (the fast maximum) and of mixed, zero and negative scale."""
     from sb3_pushgrasp.policies.fcn import PrimitiveFCN
-    from sb3_pushgrasp.policies.inference import ChannelClamp, InferenceCopy
+    from sb3_pushgrasp.policies.inference import ChannelClamp, InferenceCopy, OneDNNPooling
 
     torch.manual_seed(6)
     fcn = PrimitiveFCN("densenet121", False, 2)
@@ -139,7 +139,29 @@ def test_densenet_inference_copy_keeps_the_function(signs: str) -> None:
         clamps = [m for m in copy.modules() if isinstance(m, ChannelClamp)]
         assert len(clamps) == 2 * (58 + 3) + 1  # per trunk 58 dense layers and 3 transitions; the head
         assert all(c.lower_only for c in clamps) == (signs == "positive")
+        poolings = [m for m in copy.modules() if isinstance(m, OneDNNPooling)]
+        assert len(poolings) == (2 * (1 + 3) if torch.backends.mkldnn.is_available() else 0)  # stem, transitions
         torch.testing.assert_close(copy(color, height), expected, rtol=1e-4, atol=1e-5 * expected.abs().max().item())
+
+
+@pytest.mark.parametrize("pool", [nn.MaxPool2d(3, 2, 1), nn.MaxPool2d(3, 2, 1, ceil_mode=True), nn.AvgPool2d(2, 2),
+                                  nn.AvgPool2d(3, 2, 1), nn.AvgPool2d(3, 2, 1, count_include_pad=False)],
+                         ids=str)
+def test_onednn_pooling_gives_the_same_numbers(pool: nn.Module) -> None:
+    """fp32 NCHW poolings of an inference copy run on oneDNN: bit for bit PyTorch's, on odd sizes
+    too; with gradients, or channels-last, the pooling itself runs."""
+    from sb3_pushgrasp.policies.inference import OneDNNPooling
+
+    torch.manual_seed(0)
+    images = torch.randn(2, 8, 33, 31)
+    wrapped = OneDNNPooling(pool)
+    with torch.no_grad():
+        assert torch.equal(wrapped(images), pool(images))
+        channels_last = images.contiguous(memory_format=torch.channels_last)
+        assert torch.equal(wrapped(channels_last), pool(channels_last))
+    leaf = images.clone().requires_grad_(True)
+    wrapped(leaf).sum().backward()  # the plain pooling, which has a backward
+    assert leaf.grad is not None and leaf.grad.shape == images.shape
 
 
 def _network(precision: str) -> tuple[PushGraspQNetwork, dict[str, torch.Tensor]]:

@@ -6,7 +6,8 @@ In evaluation mode a ``Conv2d`` followed by a ``BatchNorm2d`` is one affine map,
 copy computes the same function with fewer passes over the feature maps; holding its weights in
 bf16 also spares autocast's per-call casts. A norm -> ReLU -> 1x1 convolution (DenseNet's layers
 and transitions) keeps only a per-channel clamp, its scale and shift moved into the convolution;
-dense blocks write into one preallocated buffer instead of concatenating for every layer. Results
+dense blocks write into one preallocated buffer instead of concatenating for every layer; fp32
+NCHW poolings run on oneDNN (:class:`OneDNNPooling`). Results
 agree with the eval-mode network and the autocast path to the working precision (tests compare).
 """
 
@@ -22,8 +23,8 @@ import torch.nn.functional as F
 from torch import nn
 from torch.nn.utils.fusion import fuse_conv_bn_eval, fuse_conv_bn_weights
 
-__all__ = ["ChannelClamp", "ConvReLU", "InferenceCopy", "conv2d_relu", "fold_batch_norms", "fold_plan", "fuse_conv_relus",
-           "input_fold_plan"]
+__all__ = ["ChannelClamp", "ConvReLU", "InferenceCopy", "OneDNNPooling", "conv2d_relu", "fold_batch_norms",
+           "fold_plan", "fuse_conv_relus", "input_fold_plan"]
 
 
 def _fused_kernel_available() -> bool:
@@ -202,6 +203,39 @@ def _preallocated_dense_block_class() -> type[nn.Module]:
     return PreallocatedDenseBlock
 
 
+class OneDNNPooling(nn.Module):
+    """A ``MaxPool2d`` or ``AvgPool2d`` that runs on oneDNN for contiguous (NCHW) fp32 CPU maps
+    without gradients: the same numbers (a test compares), 3x to 7x faster here than PyTorch's NCHW
+    kernels (DenseNet's stem and transitions). Other inputs (channels-last, where PyTorch's own
+    kernels are the faster, bf16, CUDA) go through the pooling itself."""
+
+    def __init__(self, pool: nn.MaxPool2d | nn.AvgPool2d) -> None:
+        super().__init__()
+        self.pool = pool
+
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        if (images.device.type == "cpu" and images.dtype == torch.float32 and images.is_contiguous()
+                and not torch.is_grad_enabled()):
+            return self.pool(images.to_mkldnn()).to_dense()
+        return self.pool(images)
+
+
+def _onednn_poolable(module: nn.Module) -> bool:
+    """Poolings whose oneDNN result equals PyTorch's (an average with ``ceil_mode`` does not)."""
+    if type(module) is nn.MaxPool2d:
+        return not module.return_indices and module.dilation in (1, (1, 1))
+    return type(module) is nn.AvgPool2d and module.divisor_override is None and not module.ceil_mode
+
+
+def _pool_on_onednn(module: nn.Module) -> None:
+    """In place: every pooling of ``module`` that oneDNN computes becomes a :class:`OneDNNPooling`."""
+    if not torch.backends.mkldnn.is_available():
+        return
+    paths = [name for name, child in module.named_modules() if name and _onednn_poolable(child)]
+    for path in paths:
+        module.set_submodule(path, OneDNNPooling(module.get_submodule(path)))
+
+
 def _preallocate_dense_blocks(module: nn.Module, memory_format: torch.memory_format) -> None:
     """In place: every torchvision ``_DenseBlock`` of ``module`` (in eval mode, no dropout) becomes
     a :func:`PreallocatedDenseBlock <_preallocated_dense_block_class>` writing into a buffer of
@@ -287,6 +321,8 @@ class InferenceCopy:
                 conv.bias = nn.Parameter(conv.weight.new_zeros(conv.out_channels))
         memory_format = torch.channels_last if self.channels_last else torch.contiguous_format
         _preallocate_dense_blocks(folded, memory_format)
+        if self.dtype == torch.float32 and not self.channels_last:
+            _pool_on_onednn(folded)
         self._copy = fuse_conv_relus(folded).to(dtype=self.dtype, memory_format=memory_format).requires_grad_(False)
         after = {conv: norm for conv, norm in fold_plan(module)}
         before = {conv: norm for norm, _, conv in inputs}
