@@ -4,7 +4,8 @@ This CPU's speed drifts by up to 3x within minutes, so runs of two checkouts one
 cannot show a change of 10 %. This script takes the ``sb3_pushgrasp`` package of ``--against``
 (``git archive``), renames it ``sb3_pushgrasp_against`` in a temporary folder, builds the
 profile's Q-network from both with the same weights, checks the Q maps are the same bits (or
-prints how far apart), and times one full inference of one observation with each, alternating.
+prints how far apart), and times one full inference of one observation with each, alternating
+(each goes first in every other pair).
 Run: ``python benchmarks/pair_inference.py --against 222ab82 [--profile fast] [--threads 1]
 [--pairs 20]`` from the repository (the paper profile takes minutes per pair).
 """
@@ -78,8 +79,8 @@ def main() -> None:
             ours, theirs = (net(obs) for net in nets.values())  # also the warm-up
             gap = (ours.float() - theirs.float()).abs().max().item()
             print(f"Q maps: {'the same bits' if torch.equal(ours, theirs) else f'differ by up to {gap:.3g}'}")
-            for _ in range(args.pairs):
-                for name, net in nets.items():
+            for pair in range(args.pairs):
+                for name, net in list(nets.items())[::1 if pair % 2 == 0 else -1]:  # each goes first in half
                     start = time.perf_counter()
                     net(obs).max()
                     times[name].append(time.perf_counter() - start)
