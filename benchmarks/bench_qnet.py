@@ -146,13 +146,14 @@ def bench_train(profile: str, repeats: int, batch_size: int) -> None:
 
 def paired_times(functions: dict[str, Callable[[], object]], repeats: int) -> dict[str, list[float]]:
     """Wall seconds of each function over ``repeats`` rounds, the functions called one right after
-    the other in every round (after one warm-up call each), so a round's ratio compares them on the
-    same machine state: this CPU's speed drifts by up to 3x within minutes."""
+    the other in every round (after one warm-up call each; every other round in reverse order, so
+    none always goes first), so a round's ratio compares them on the same machine state: this
+    CPU's speed drifts by up to 3x within minutes."""
     for function in functions.values():
         function()
     times: dict[str, list[float]] = {name: [] for name in functions}
-    for _ in range(repeats):
-        for name, function in functions.items():
+    for round_index in range(repeats):
+        for name, function in list(functions.items())[::1 if round_index % 2 == 0 else -1]:
             start = time.perf_counter()
             function()
             times[name].append(time.perf_counter() - start)

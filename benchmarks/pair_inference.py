@@ -5,7 +5,7 @@ cannot show a change of 10 %. This script takes the ``sb3_pushgrasp`` package of
 (``git archive``), renames it ``sb3_pushgrasp_against`` in a temporary folder, builds the
 profile's Q-network from both with the same weights, checks the Q maps are the same bits (or
 prints how far apart), and times one full inference of one observation with each, alternating
-(each goes first in every other pair).
+(each goes first in every other pair: ``bench_qnet.paired_times``).
 Run: ``python benchmarks/pair_inference.py --against 222ab82 [--profile fast] [--threads 1]
 [--pairs 20]`` from the repository (the paper profile takes minutes per pair).
 """
@@ -21,11 +21,12 @@ import subprocess
 import sys
 import tarfile
 import tempfile
-import time
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import torch
+from bench_qnet import paired_times  # the scripts sit side by side in benchmarks/
 from gymnasium import spaces
 
 REPOSITORY = Path(__file__).resolve().parents[1]
@@ -56,6 +57,11 @@ def build(package: str, profile_name: str) -> torch.nn.Module:
                                        **profile.policy_kwargs).eval()
 
 
+def full_value(net: torch.nn.Module, obs: dict[str, torch.Tensor]) -> float:
+    """``max_a Q(obs, a)`` over every primitive, rotation and pixel: one full inference."""
+    return float(net(obs).max())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--against", required=True, help="a commit, branch or tag")
@@ -74,16 +80,11 @@ def main() -> None:
         rng = np.random.default_rng(0)
         obs = {"color": torch.as_tensor(rng.integers(0, 256, (1, 3, size, size), dtype=np.uint8)),
                "height": torch.as_tensor(rng.uniform(0.0, 0.06, (1, 1, size, size)).astype(np.float32))}
-        times: dict[str, list[float]] = {name: [] for name in nets}
         with torch.inference_mode():
-            ours, theirs = (net(obs) for net in nets.values())  # also the warm-up
+            ours, theirs = (net(obs) for net in nets.values())
             gap = (ours.float() - theirs.float()).abs().max().item()
             print(f"Q maps: {'the same bits' if torch.equal(ours, theirs) else f'differ by up to {gap:.3g}'}")
-            for pair in range(args.pairs):
-                for name, net in list(nets.items())[::1 if pair % 2 == 0 else -1]:  # each goes first in half
-                    start = time.perf_counter()
-                    net(obs).max()
-                    times[name].append(time.perf_counter() - start)
+            times = paired_times({name: partial(full_value, net, obs) for name, net in nets.items()}, args.pairs)
     ratios = sorted(old / new for new, old in zip(times["this tree"], times[args.against], strict=True))
     print(f"{args.profile} full inference, {args.threads} thread(s): "
           + ", ".join(f"{name} {statistics.median(seconds) * 1e3:.1f} ms" for name, seconds in times.items())

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
+from functools import partial
 from unittest import mock
 
 import torch
+from bench_qnet import paired_times  # the scripts sit side by side in benchmarks/
 
 from sb3_pushgrasp.policies import inference
 from sb3_pushgrasp.policies.fcn import PrimitiveFCN
@@ -33,15 +34,10 @@ def main() -> None:
     with mock.patch.object(inference, "_pool_on_onednn", lambda module: None):
         copies["PyTorch poolings"] = inference.InferenceCopy(torch.float32, channels_last=False).get(fcn)
     color, height = torch.randn(1, 3, args.canvas, args.canvas), torch.randn(1, 1, args.canvas, args.canvas)
-    times: dict[str, list[float]] = {name: [] for name in copies}
     with torch.inference_mode():
-        outputs = [copy(color, height) for copy in copies.values()]  # also the warm-up
+        outputs = [copy(color, height) for copy in copies.values()]
         print(f"same bits: {torch.equal(*outputs)}")
-        for _ in range(args.pairs):
-            for name, copy in copies.items():
-                start = time.perf_counter()
-                copy(color, height)
-                times[name].append(time.perf_counter() - start)
+        times = paired_times({name: partial(copy, color, height) for name, copy in copies.items()}, args.pairs)
     ratios = sorted(slow / fast for fast, slow in zip(times["oneDNN poolings"], times["PyTorch poolings"], strict=True))
     print(", ".join(f"{name} {statistics.median(seconds):.3f} s" for name, seconds in times.items())
           + f"; speed-up {statistics.median(ratios):.3f}x (median of {args.pairs} pairs, {ratios[0]:.3f}-{ratios[-1]:.3f}x)")
