@@ -133,10 +133,19 @@ class PushGraspDQN(DQN):
             return buffer._get_samples(drawn[1], env=self._vec_normalize_env, env_indices=drawn[2])
         if not self.train_on_newest:
             return buffer.sample(batch_size, env=self._vec_normalize_env)
-        upper = buffer.buffer_size if buffer.full else buffer.pos
-        indices = np.random.randint(0, upper, size=batch_size)  # what ReplayBuffer.sample draws
-        indices[0] = (buffer.pos - 1) % buffer.buffer_size
+        stored = buffer.buffer_size if buffer.full else buffer.pos
+        indices = self._draw_slots(batch_size, stored, newest=(buffer.pos - 1) % buffer.buffer_size)
         return buffer._get_samples(indices, env=self._vec_normalize_env)
+
+    def _draw_slots(self, batch_size: int, stored: int, newest: int) -> np.ndarray:
+        """``batch_size`` buffer slots drawn uniformly among the ``stored`` ones, as
+        ``ReplayBuffer.sample`` draws them, the first replaced by the ``newest`` slot where
+        ``train_on_newest``. One draw for :meth:`_sample` and :meth:`_prefetch_next_batch`, so
+        both make the same calls to NumPy's global generator."""
+        slots = np.random.randint(0, stored, size=batch_size)
+        if self.train_on_newest:
+            slots[0] = newest
+        return slots
 
     def _targets(self, replay_data: Any) -> torch.Tensor:
         discounts = replay_data.discounts if getattr(replay_data, "discounts", None) is not None else self.gamma
@@ -214,10 +223,8 @@ class PushGraspDQN(DQN):
         if steps_after <= self.learning_starts:
             return  # no train step follows this one
         newest = buffer.pos  # the slot this step's transition goes into
-        upper = buffer.buffer_size if buffer.full or newest + 1 == buffer.buffer_size else newest + 1
-        slots = np.random.randint(0, upper, size=self.batch_size)
-        if self.train_on_newest:
-            slots[0] = newest
+        stored = buffer.buffer_size if buffer.full or newest + 1 == buffer.buffer_size else newest + 1
+        slots = self._draw_slots(self.batch_size, stored, newest)
         envs = np.random.randint(0, high=buffer.n_envs, size=(len(slots),))
         self._drawn_batch = (steps_after, slots, envs)
         stored = slots != newest

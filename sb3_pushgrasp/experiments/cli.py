@@ -255,7 +255,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --log-dir")
     train.add_argument("--env-process", action="store_true",
                        help="step the env in a worker process, overlapped with the next batch's target values "
-                            "(the same run, faster on 2 or more cores)")
+                            "(the same run, faster where a core is idle for it)")
     train.add_argument("--checkpoint-every", type=int, default=500,
                        help="a checkpoint at every multiple of this many steps (default: 500)")
     train.add_argument("--checkpoint-minutes", type=float, default=10.0,

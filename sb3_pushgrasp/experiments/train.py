@@ -141,7 +141,8 @@ def train(
     :param env_overrides, policy_overrides, algorithm_overrides: keyword arguments that replace the
         config's (tests use them to shrink a run).
     :param env_process: step the env in a worker process, so each step overlaps the next batch's
-        target values (the same run; 1.24x to 1.25x faster per step on a 2-core CPU).
+        target values (the same run; 1.11x to 1.32x faster per step on a 2-core CPU whose other
+        core is idle, slower where it is busy).
     """
     profile = resolve_profile(profile, device)
     path = config_path or str(default_config_path(profile))
