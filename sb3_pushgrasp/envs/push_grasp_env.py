@@ -31,7 +31,6 @@ CHANGE_HEIGHT = 0.01  # metres: a pixel whose height moved more than this change
 GRASP_DEPTH = 0.03  # grasp this far below the local surface, metres
 MIN_GRASP_Z = 0.01  # never lower than this above the table (fingertips just clear it), metres
 PUSH_CLEARANCE = 0.01  # push this far above the local support surface, metres
-HAND_REACH = 0.05  # metres from the target that the open fingers cover: the surface under the hand is read within it
 RENDER_SIZE = (480, 360)
 
 
@@ -244,25 +243,14 @@ class PushGraspEnv(gym.Env):
         z = min(z, self.world.bounds.z[1] - 0.05)
         return float(x), float(y), self.world.bounds.z[0] + z
 
-    def clear_height(self, action: DecodedAction) -> float:
-        """World z (metres) of the highest surface in the height map within :data:`HAND_REACH` of
-        the action's pixel: where the hand may first meet something on its way down."""
-        assert self._heightmap is not None
-        grid = self.world.grid
-        reach = int(np.ceil(HAND_REACH / grid.resolution))
-        rows = slice(max(action.row - reach, 0), action.row + reach + 1)
-        cols = slice(max(action.col - reach, 0), action.col + reach + 1)
-        return self.world.bounds.z[0] + float(self._heightmap.height[rows, cols].max())
-
     def _execute(self, action: DecodedAction, position: tuple[float, float, float]) -> tuple[bool, bool | None, str | None]:
         """Run the primitive: ``(executed, grasp_success or None for pushes, grasped object name)``."""
         angle = self.codec.angle(action.rotation)
-        world, clear = self.world, self.clear_height(action)
+        world = self.world
         if action.primitive == "grasp":
-            grasped = grasp(world.robot, *position, angle, world.bounds, contact=world.contact, clear_height=clear)
+            grasped = grasp(world.robot, *position, angle, world.bounds, contact=world.contact)
             return grasped.executed, grasped.success, grasped.object_name
-        pushed = push(world.robot, *position, angle, self.push_distance, world.bounds, contact=world.contact,
-                      clear_height=clear)
+        pushed = push(world.robot, *position, angle, self.push_distance, world.bounds, contact=world.contact)
         return pushed.executed, None, None
 
     @staticmethod

@@ -39,13 +39,28 @@ def _fused_kernel_available() -> bool:
 _FUSED_KERNEL = _fused_kernel_available()
 
 
+@cache
+def _fused_kernel_runs(dtype: torch.dtype) -> bool:
+    """Whether the fused kernel runs in ``dtype`` on this CPU: oneDNN's bf16 path needs AVX-512
+    (BW, VL, DQ) or AVX-NE-CONVERT and raises without them. Probed once on a tiny input."""
+    if not _FUSED_KERNEL:
+        return False
+    try:
+        probe = torch.ones(1, 1, 3, 3, dtype=dtype)
+        torch.ops.mkldnn._convolution_pointwise(probe, torch.ones(1, 1, 1, 1, dtype=dtype), None, [0, 0], [1, 1],
+                                                [1, 1], 1, "relu", [], "")
+    except RuntimeError:
+        return False
+    return True
+
+
 def conv2d_relu(images: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | None, stride: tuple[int, ...],
                 padding: tuple[int, ...], dilation: tuple[int, ...], groups: int) -> torch.Tensor:
     """``relu(conv2d(images, weight, bias, ...))`` with zero padding, in one pass over the output
     where oneDNN can (CPU, fp32 or bf16, no gradient): the same numbers either way (the ReLU of the
     rounded output equals the rounded ReLU), one write of the maps fewer."""
-    if (_FUSED_KERNEL and images.device.type == "cpu" and images.dtype in (torch.float32, torch.bfloat16)
-            and not torch.is_grad_enabled()):
+    if (images.device.type == "cpu" and images.dtype in (torch.float32, torch.bfloat16) and not torch.is_grad_enabled()
+            and _fused_kernel_runs(images.dtype)):
         return torch.ops.mkldnn._convolution_pointwise(images, weight, bias, list(padding), list(stride),
                                                        list(dilation), groups, "relu", [], "")
     return torch.relu_(F.conv2d(images, weight, bias, stride, padding, dilation, groups))

@@ -10,9 +10,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT
+from sb3_pushgrasp.sim.hand import FINGER_SPEED, GRIP_FORCE_PEAK, panda_urdf
 from sb3_pushgrasp.sim.simulator import Simulator
 
-__all__ = ["MoveResult", "Panda"]
+__all__ = ["GripResult", "MoveResult", "Panda"]
 
 ARM_JOINTS = tuple(range(7))
 FINGER_JOINTS = (9, 10)
@@ -25,6 +26,16 @@ HOME_JOINTS = (0.0, -1.3, 0.0, -2.9, 0.0, 1.65, math.pi / 4)
 # Rest pose for IK null space: elbow up, hand pointing down.
 IK_REST = (0.0, -0.3, 0.0, -2.2, 0.0, 2.0, math.pi / 4)
 FINGER_OPEN = 0.04  # metres per finger
+HAND_LINK = 8
+# Free-space motions stop this far (metres) from anything they would touch; physics takes over there.
+FINGER_MARGIN = 0.002
+MOTION_MARGIN = 0.005
+GRIP_SETTLE_STEPS = 8
+SHUT_OPENING = 5e-4  # metres between the pads: the fingers are shut
+# While pads meet a body, the solver needs more iterations: with 20 a finger sinks into a light block
+# (the motor, the block and the other finger in one chain converge slowly); with 150 it does not.
+GRIP_SOLVER_ITERATIONS = 150
+GRIP_RAMP_STEPS = 12  # the grip force rises to finger_force over this many physics steps (50 ms)  # a close ends when both fingers have been still this many physics steps
 
 
 @dataclass(frozen=True)
@@ -43,6 +54,23 @@ class MoveResult:
     steps: int
     error: float
     stopped_by_contact: bool = False
+    peak_force: float = 0.0
+
+
+@dataclass(frozen=True)
+class GripResult:
+    """Outcome of a close of the fingers.
+
+    :param steps: physics steps used (the kinematic part up to the first contact takes none).
+    :param opening: distance between the finger pads at the end, metres.
+    :param penetration: deepest penetration of a finger pad into another body seen after any
+        physics step of the close, metres (>= 0).
+    :param peak_force: largest total normal force on one finger seen after any physics step, newtons.
+    """
+
+    steps: int
+    opening: float
+    penetration: float = 0.0
     peak_force: float = 0.0
 
 
@@ -68,18 +96,32 @@ class Panda:
 
     def __init__(self, sim: Simulator, base_position: tuple[float, float, float] = (0.0, 0.0, 0.0),
                  finger_force: float = DEFAULT_CONTACT.grip_force, name: str = "panda") -> None:
+        if not 0 < finger_force <= GRIP_FORCE_PEAK / 2:
+            raise ValueError(f"finger_force must be in (0, {GRIP_FORCE_PEAK / 2:g}] N (the Franka Hand's peak "
+                             f"{GRIP_FORCE_PEAK:g} N is motor plus coupling), got {finger_force!r}")
         self.sim = sim
         self.client = sim.client
         self.name = name
         self.finger_force = finger_force
         # No self-collision: the arm only moves vertically over the table, and the checks cost physics time.
-        self.body = self.client.loadURDF("franka_panda/panda.urdf", basePosition=base_position, useFixedBase=True)
+        self.body = self.client.loadURDF(panda_urdf(), basePosition=base_position, useFixedBase=True)
         sim.add_body(name, self.body)
         for finger in FINGER_JOINTS:
             self.client.changeDynamics(self.body, finger, lateralFriction=1.5, spinningFriction=0.01)
+        self._couple_fingers()
+        self._gripping = False  # force control of the fingers: on from a close until they are next set
+        sim.before_every_step(self._press_fingers)
         self._finger_target = FINGER_OPEN
         self._colors = {shape[1]: shape[7] for shape in self.client.getVisualShapeData(self.body)}
         self.home()
+
+    def _couple_fingers(self) -> None:
+        """The hand's rack and pinion: a gear constraint keeps both fingers at the same opening, so
+        the hand centres what it closes on. Its force is capped at one finger's motor force, so no
+        pad ever presses harder than :data:`GRIP_FORCE_PEAK`."""
+        gear = self.client.createConstraint(self.body, FINGER_JOINTS[0], self.body, FINGER_JOINTS[1],
+                                            self.client.JOINT_GEAR, [1, 0, 0], [0, 0, 0], [0, 0, 0])
+        self.client.changeConstraint(gear, gearRatio=-1, erp=0.2, maxForce=self.finger_force)
 
     @contextmanager
     def hidden(self) -> Iterator[None]:
@@ -113,11 +155,53 @@ class Panda:
 
     def finger_bodies_in_contact(self) -> set[int]:
         """Ids of bodies touching either finger."""
-        touching: set[int] = set()
-        for finger in FINGER_JOINTS:
-            for contact in self.client.getContactPoints(bodyA=self.body, linkIndexA=finger):
-                touching.add(contact[2])
-        return touching
+        return set().union(*(self._finger_touch(finger)[0] for finger in FINGER_JOINTS))
+
+    def bodies_between_pads(self) -> set[int]:
+        """Ids of bodies touching both fingers: what the hand holds."""
+        left, right = (self._finger_touch(finger)[0] for finger in FINGER_JOINTS)
+        return left & right
+
+    def _finger_touch(self, finger: int) -> tuple[set[int], float, float]:
+        """Bodies touching one finger, the total normal force on it (N) and its deepest penetration (m)."""
+        bodies, force, depth = set(), 0.0, 0.0
+        for contact in self.client.getContactPoints(bodyA=self.body, linkIndexA=finger):
+            if contact[2] == self.body:
+                continue
+            bodies.add(contact[2])
+            force += contact[9]
+            depth = max(depth, -contact[8])
+        return bodies, force, depth
+
+    def _other_bodies(self, include_table: bool = True) -> list[int]:
+        return [self.sim.body(name) for name in self.sim.body_names
+                if name != self.name and (include_table or name != self.sim.TABLE_NAME)]
+
+    def _clearance(self, links: tuple[int, ...] | None, direction: np.ndarray, search: float,
+                   include_table: bool = True) -> float:
+        """How far (metres, at most ``search``) the robot's ``links`` (None: all) can move along the
+        world unit vector ``direction`` before meeting another body.
+
+        Only closest points that the motion approaches count, each at its distance over the
+        approach rate (a point beside a finger moving past it does not stop it); a free-space motion
+        advances part of this at a time and asks again, so curved and corner contacts are followed.
+        """
+        best = search
+        for other in self._other_bodies(include_table):
+            for link in links if links is not None else (None,):
+                kwargs = {} if link is None else {"linkIndexA": link}
+                for point in self.client.getClosestPoints(self.body, other, search, **kwargs):
+                    if point[3] == -1:
+                        continue  # the fixed base stands on the table and never moves
+                    approach = -float(np.dot(direction, point[7]))  # normal on B points from B to A
+                    if approach > 0.2:
+                        best = min(best, max(point[8], 0.0) / approach)
+        return best
+
+    def _hand_axis(self) -> np.ndarray:
+        """World direction ``(3,)`` in which the left finger opens (the hand's y axis)."""
+        quaternion = self.client.getLinkState(self.body, HAND_LINK, computeForwardKinematics=True)[5]
+        return np.asarray(self.client.getMatrixFromQuaternion(quaternion)).reshape(3, 3)[:, 1]
 
     # -- teleporting (free space only) -----------------------------------------------------------
     def set_joints(self, joints: tuple[float, ...] | np.ndarray) -> None:
@@ -165,9 +249,26 @@ class Panda:
         self.client.setJointMotorControlArray(self.body, ARM_JOINTS, self.client.POSITION_CONTROL,
                                               targetPositions=list(joints), forces=list(ARM_FORCES),
                                               positionGains=[0.3] * 7, velocityGains=[1.0] * 7)
-        self.client.setJointMotorControlArray(self.body, FINGER_JOINTS, self.client.POSITION_CONTROL,
-                                              targetPositions=[self._finger_target] * 2,
-                                              forces=[self.finger_force] * 2)
+        for finger in FINGER_JOINTS:
+            if self._gripping:  # the motors are off; _press_fingers pushes
+                self.client.setJointMotorControl2(self.body, finger, self.client.VELOCITY_CONTROL, force=0.0)
+            else:
+                self.client.setJointMotorControl2(self.body, finger, self.client.POSITION_CONTROL,
+                                                  targetPosition=self._finger_target, force=self.finger_force,
+                                                  maxVelocity=FINGER_SPEED)
+
+    def _press_fingers(self) -> None:
+        """While gripping, each finger presses inwards with ``finger_force`` (before every step);
+        once the fingers are shut (they hold nothing) the motors hold them there instead."""
+        if self._gripping and self.finger_opening() < SHUT_OPENING:
+            self._gripping = False
+            self._finger_target = 0.0
+            self._hold(self.joint_positions())
+        if self._gripping:
+            self._press_steps += 1
+            force = self.finger_force * min(1.0, self._press_steps / GRIP_RAMP_STEPS)
+            for finger in FINGER_JOINTS:
+                self.client.setJointMotorControl2(self.body, finger, self.client.TORQUE_CONTROL, force=-force)
 
     def move_tool(self, position: np.ndarray, orientation: tuple[float, ...], max_steps: int = 400,
                   waypoint_spacing: float = 0.01, tolerance: float = 0.004, steps_per_waypoint: int = 6,
@@ -209,26 +310,114 @@ class Panda:
         """Hold the arm where it is now (the collision reflex): its targets become its current joints."""
         self._hold(self.joint_positions())
 
-    def set_gripper(self, opening: float, max_steps: int = 120, settle_velocity: float = 0.002) -> int:
-        """Drive both fingers towards ``opening`` (metres between fingers) until they stop; steps used."""
+    def set_fingers(self, opening: float) -> None:
+        """Put both fingers at ``opening`` (metres between the pads) instantly and hold them there
+        under position control (free space only: the arm is moved nowhere)."""
+        self._gripping = False
         self._finger_target = float(np.clip(opening / 2.0, 0.0, FINGER_OPEN))
-        arm = self.client.getJointStates(self.body, ARM_JOINTS)
-        # Keep the arm's current targets: hold where it is.
-        self._hold(np.array([s[0] for s in arm]))
-        steps = 0
-        while steps < max_steps:
-            self.sim.step(4)
-            steps += 4
-            velocities = [abs(s[1]) for s in self.client.getJointStates(self.body, FINGER_JOINTS)]
-            if steps >= 12 and max(velocities) < settle_velocity:
+        for finger in FINGER_JOINTS:
+            self.client.resetJointState(self.body, finger, self._finger_target)
+        self._hold(self.joint_positions())
+
+    def close_gripper(self, max_steps: int = 400) -> GripResult:
+        """Close the fingers as the Franka Hand grasps, within ``max_steps`` physics steps.
+
+        1. In free space the fingers move kinematically up to :data:`FINGER_MARGIN` from the first
+           body they would meet (no physics step: nothing is touched).
+        2. Under physics they close, coupled, at :data:`FINGER_SPEED` (a velocity-limited motor of
+           at most ``finger_force``), until both pads touch one body, they stall or they are shut.
+        3. Then each finger presses with ``finger_force`` (force control, as the hand's grasp
+           does; it lasts through the lift until the fingers are next set) until both have been
+           still for :data:`GRIP_SETTLE_STEPS` steps.
+
+        Contacts are read after every physics step: the result's penetration and peak force.
+        """
+        self._advance_fingers_freely()
+        self._finger_target = 0.0
+        self._hold(self.joint_positions())
+        with self.sim.solver_iterations(GRIP_SOLVER_ITERATIONS):
+            return self._close_under_physics(max_steps)
+
+    def _close_under_physics(self, max_steps: int) -> GripResult:
+        watch = _GripWatch(self)
+        while watch.steps < max_steps and not (watch.both_touch or watch.still >= GRIP_SETTLE_STEPS):
+            watch.step()
+        if not watch.shut and watch.steps < max_steps:
+            self._gripping, self._press_steps = True, 0
+            self._hold(self.joint_positions())
+            watch.still = 0
+            while watch.steps < max_steps and self._gripping and (watch.still < GRIP_SETTLE_STEPS
+                                                                  or self._press_steps < GRIP_RAMP_STEPS):
+                watch.step()
+        return GripResult(watch.steps, self.finger_opening(), watch.penetration, watch.peak_force)
+
+    def _advance_fingers_freely(self, max_iterations: int = 24) -> None:
+        """Close both fingers kinematically until one is :data:`FINGER_MARGIN` from an object (the
+        table lies below the fingertips, which move level: it is not counted)."""
+        opening = float(self.client.getJointState(self.body, FINGER_JOINTS[0])[0])
+        axis = self._hand_axis()
+        for _ in range(max_iterations):
+            room = min(self._clearance((finger,), direction, search=opening, include_table=False)
+                       for finger, direction in zip(FINGER_JOINTS, (-axis, axis), strict=True))
+            move = opening if room >= opening else min(room - FINGER_MARGIN, 0.01)  # nothing to meet: shut
+            if move <= 1e-4:
                 break
-        return steps
+            opening = max(opening - move, 0.0)
+            for finger in FINGER_JOINTS:
+                self.client.resetJointState(self.body, finger, opening)
+            if opening == 0.0:
+                break
+        self._finger_target = opening
 
-    def open_gripper(self, max_steps: int = 120) -> int:
-        return self.set_gripper(2 * FINGER_OPEN, max_steps)
+    def move_tool_freely(self, position: np.ndarray, orientation: tuple[float, ...], margin: float = MOTION_MARGIN,
+                         max_iterations: int = 40) -> tuple[bool, int]:
+        """Teleport the tool along the straight line to ``position`` until any part of the robot is
+        ``margin`` metres from the next body on its way (no physics step: nothing is touched).
 
-    def close_gripper(self, max_steps: int = 160) -> int:
-        return self.set_gripper(0.0, max_steps)
+        The arm is set by IK at each advance and held where it stops, so a physics motion can go on
+        from there. :return: ``(reached the goal, advances made)``.
+        """
+        goal = np.asarray(position, dtype=np.float64)
+        for iteration in range(max_iterations):
+            here = self.tool_pose()[0]
+            remaining = float(np.linalg.norm(goal - here))
+            if remaining < 5e-4:
+                return True, iteration
+            direction = (goal - here) / remaining
+            room = self._clearance(None, direction, search=remaining + margin)
+            move = min(room - margin, remaining, 0.05)
+            if move <= 1e-4:
+                return False, iteration
+            joints = self.client.calculateInverseKinematics(self.body, TOOL_LINK, list(here + direction * move),
+                                                            list(orientation), maxNumIterations=50,
+                                                            residualThreshold=1e-5)
+            self.set_joints(np.clip(np.array(joints[:7]), LOWER_LIMITS, UPPER_LIMITS))
+        return bool(np.linalg.norm(goal - self.tool_pose()[0]) < 1e-3), max_iterations
+
+
+class _GripWatch:
+    """Steps physics during a close, one step at a time, recording what the pads meet."""
+
+    def __init__(self, robot: Panda) -> None:
+        self.robot = robot
+        self.steps = self.still = 0
+        self.penetration = self.peak_force = 0.0
+        self.both_touch = self.shut = False
+
+    def step(self) -> None:
+        robot = self.robot
+        robot.sim.step(1)
+        self.steps += 1
+        touching = []
+        for finger in FINGER_JOINTS:
+            bodies, force, depth = robot._finger_touch(finger)
+            touching.append(bodies)
+            self.penetration, self.peak_force = max(self.penetration, depth), max(self.peak_force, force)
+        self.both_touch = bool(touching[0] & touching[1])  # one body between the pads
+        states = robot.client.getJointStates(robot.body, FINGER_JOINTS)
+        self.shut = sum(state[0] for state in states) < SHUT_OPENING
+        moving = max(abs(state[1]) for state in states) >= 0.1 * FINGER_SPEED
+        self.still = 0 if moving and not self.shut else self.still + 1
 
 
 class _Guard:

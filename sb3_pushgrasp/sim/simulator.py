@@ -80,7 +80,7 @@ class Simulator:
             raise ValueError(f"time_step must be > 0 seconds, got {time_step!r}")
         self.mode = mode
         self.time_step = time_step
-        self.solver_iterations = solver_iterations
+        self.solver_iterations_per_step = solver_iterations
         with quiet_output():  # connecting prints "argv[0]="
             self.client = bullet_client.BulletClient(connection_mode=CONNECTION_MODES[mode])
         if mode == "gui":
@@ -90,19 +90,23 @@ class Simulator:
         self._closed = False
         self._watcher: Callable[[], None] | None = None
         self._watch_every = self._watched_steps = 1
+        self.steps_taken = 0  # physics steps since this simulator was made (resets included)
+        self._before_step: list[Callable[[], None]] = []
         self._configure()
 
     def _configure(self) -> None:
         self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
         self.client.setGravity(0.0, 0.0, -9.81)
         self.client.setTimeStep(self.time_step)
-        self.client.setPhysicsEngineParameter(numSolverIterations=self.solver_iterations, deterministicOverlappingPairs=1)
+        self.client.setPhysicsEngineParameter(numSolverIterations=self.solver_iterations_per_step,
+                                           deterministicOverlappingPairs=1)
         self._add_table()
 
     def reset(self) -> None:
         """Empty the world and rebuild the table, as if new: the same commands then give the same
         results bit for bit. Bodies added before (the robot too) are gone and must be added again."""
         self.client.resetSimulation()
+        self._before_step.clear()
         self._bodies.clear()
         self._objects.clear()
         self._configure()
@@ -165,10 +169,18 @@ class Simulator:
         return np.min(lows, axis=0), np.max(highs, axis=0)
 
     # -- stepping -------------------------------------------------------------------------------
+    def before_every_step(self, hook: Callable[[], None]) -> None:
+        """Call ``hook()`` before every physics step until :meth:`reset` (PyBullet clears joint
+        forces after each step: a force that lasts is applied again each time)."""
+        self._before_step.append(hook)
+
     def step(self, steps: int = 1) -> None:
         """Advance physics by ``steps`` fixed time steps (calling the watcher where one is set)."""
         for _ in range(steps):
+            for hook in self._before_step:
+                hook()
             self.client.stepSimulation()
+            self.steps_taken += 1
             if self._watcher is not None:
                 self._watched_steps += 1
                 if self._watched_steps % self._watch_every == 0:
@@ -184,6 +196,15 @@ class Simulator:
             yield
         finally:
             self._watcher = None
+
+    @contextlib.contextmanager
+    def solver_iterations(self, iterations: int) -> Iterator[None]:
+        """Solve constraints with ``iterations`` per step inside the block (contacts that need it)."""
+        self.client.setPhysicsEngineParameter(numSolverIterations=iterations)
+        try:
+            yield
+        finally:
+            self.client.setPhysicsEngineParameter(numSolverIterations=self.solver_iterations_per_step)
 
     def is_at_rest(self, names: list[str], linear_tol: float = 0.005, angular_tol: float = 0.05) -> bool:
         """Whether every named body moves slower than the tolerances (m/s, rad/s)."""
