@@ -159,12 +159,15 @@ def _clear_of_others(robot: Panda, table_z: float) -> bool:
 
 
 def _lift(robot: Panda, x: float, y: float, orientation: tuple[float, ...], table_z: float, max_steps: int) -> int:
-    """Raise the hand: :data:`LIFT_SLOW` at 0.2 m/s (a snatch drags the neighbours along), then at
-    full speed until what it holds is clear of everything (:func:`_clear_of_others`), at most to
-    :data:`LIFT_HEIGHT`; then hold it :data:`HOLD_STEPS` steps. Physics steps used."""
+    """Raise the hand: :data:`LIFT_SLOW` at 0.2 m/s (a snatch drags the neighbours along), then, where
+    a body is between the pads, at full speed until it is clear of everything
+    (:func:`_clear_of_others`), at most to :data:`LIFT_HEIGHT`, and hold it :data:`HOLD_STEPS`
+    steps. Physics steps used."""
     start = robot.tool_pose()[0]
     steps = robot.move_tool(start + np.array([0.0, 0.0, LIFT_SLOW]), orientation, max_steps=max_steps,
                             waypoint_spacing=0.005).steps
+    if not robot.bodies_between_pads():
+        return steps  # nothing to carry: the rest of the way up is free space
     top = table_z + LIFT_HEIGHT
     while steps < max_steps and not _clear_of_others(robot, table_z):
         here = robot.tool_pose()[0]
