@@ -27,9 +27,6 @@ import numpy as np
 from bench_qnet import paired_times  # the scripts sit side by side in benchmarks/
 from pair_inference import RENAMED, export_package
 
-OCCUPIED = 0.01  # metres: a pixel higher than this holds an object
-
-
 class CountedEnv:
     """A fast- or paper-profile ``PushGraspEnv`` of a package, counting physics steps per action."""
 
@@ -37,6 +34,7 @@ class CountedEnv:
         profiles = importlib.import_module(f"{package}.profiles")
         envs = importlib.import_module(f"{package}.envs.push_grasp_env")
         profile = profiles.PROFILES[profile_name]
+        self.occupied_height = envs.OCCUPIED_HEIGHT
         self.env = envs.PushGraspEnv(heightmap_size=profile.heightmap_size, camera_image_size=profile.camera_image_size)
         self.rng = np.random.default_rng(seed)
         self.calls = 0
@@ -53,7 +51,7 @@ class CountedEnv:
     def occupied_action(self) -> int:
         """A random primitive and rotation at a random pixel higher than 1 cm (any pixel if none)."""
         env, rng = self.env, self.rng
-        rows, cols = np.nonzero(env.heightmap.height > OCCUPIED)
+        rows, cols = np.nonzero(env.heightmap.height > self.occupied_height)
         if len(rows) == 0:
             return int(rng.integers(env.action_space.n))
         k = int(rng.integers(len(rows)))

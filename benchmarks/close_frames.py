@@ -21,7 +21,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from sb3_pushgrasp.sim.cameras import CameraConfig, capture
-from sb3_pushgrasp.sim.objects import create_object
 from sb3_pushgrasp.sim.panda import FINGER_JOINTS
 from sb3_pushgrasp.sim.primitives import grasp
 from sb3_pushgrasp.sim.scenes import SceneSpec
@@ -29,12 +28,6 @@ from sb3_pushgrasp.sim.tabletop import Tabletop
 
 FRAMES = 8
 CUBE, GAP = 0.04, 0.001
-
-
-def _add(world: Tabletop, name: str, shape: str, x: float, y: float) -> None:
-    body = create_object(world.sim.client, shape, np.array([x, y, 0.0005]), np.array([0, 0, 0, 1.0]), contact=world.contact)
-    world.sim.add_body(name, body, is_object=True)
-    world.sim.settle(max_steps=240)
 
 
 def record(world: Tabletop, x: float, y: float, z: float) -> list[tuple[np.ndarray, str]]:
@@ -47,8 +40,9 @@ def record(world: Tabletop, x: float, y: float, z: float) -> list[tuple[np.ndarr
     def watch() -> None:
         for finger in FINGER_JOINTS:
             deepest[0] = max(deepest[0], robot._finger_touch(finger)[2])
-        frames.append((capture(world.sim, side).rgb, f"step {len(frames) * 4 + 4}\nopening {robot.finger_opening() * 1e3:.1f} mm\n"
-                       f"penetration {deepest[0] * 1e3:.2f} mm"))
+        label = (f"step {len(frames) * 4 + 4}\nopening {robot.finger_opening() * 1e3:.1f} mm\n"
+                 f"penetration {deepest[0] * 1e3:.2f} mm")
+        frames.append((capture(world.sim, side).rgb, label))
 
     with world.sim.watching(watch, every=4):
         result = grasp(robot, x, y, z, math.pi / 2, contact=world.contact)
@@ -64,11 +58,11 @@ def main() -> None:
     rows = []
     with Tabletop("dual", heightmap_size=32, camera_image_size=(64, 48)) as world:
         world.load_scene(SceneSpec((), "empty"))
-        _add(world, "cylinder", "cylinder", 0.5, 0.006)  # 6 mm off the hand's centre: the fingers centre it
+        world.add_object("cylinder", "cylinder", 0.5, 0.006)  # 6 mm off the hand's centre: the fingers centre it
         rows.append(("lone 4 cm cylinder, 6 mm off centre: held", record(world, 0.5, 0.0, 0.01)))
         world.load_scene(SceneSpec((), "empty"))
         for k in range(5):
-            _add(world, f"cube{k}", "cube", 0.5, (k - 2) * (CUBE + GAP))
+            world.add_object(f"cube{k}", "cube", 0.5, (k - 2) * (CUBE + GAP))
         rows.append(("middle cube of a packed row (1 mm gaps), closing along the row: stopped", record(world, 0.5, 0.0, 0.01)))
     figure, axes = plt.subplots(len(rows), FRAMES, figsize=(2.6 * FRAMES, 2.9 * len(rows)))
     for axis_row, (title, frames) in zip(axes, rows, strict=True):

@@ -29,10 +29,10 @@ import gymnasium as gym
 import numpy as np
 
 import sb3_pushgrasp  # noqa: F401  (registers the env ids)
-from sb3_pushgrasp.envs.push_grasp_env import GRASP_DEPTH, MIN_GRASP_Z
 from sb3_pushgrasp.callbacks.grasp_metrics import episode_scores
 from sb3_pushgrasp.profiles import get_profile
 from sb3_pushgrasp.sim.objects import ALL_SHAPES
+from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z
 
 UPRIGHT = 0.7  # an object whose z axis has a smaller world-z component lies tipped
 # The open Franka fingers' pads seen from above, metres from the point between the fingertips

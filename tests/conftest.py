@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import os
 
-import numpy as np
 import pytest
 import torch
 
-from sb3_pushgrasp.sim.objects import create_object
 from sb3_pushgrasp.sim.tabletop import Tabletop
 
 SMALL_IMAGE = (320, 240)
@@ -29,8 +27,4 @@ def table():
 
 def add_object(world: Tabletop, name: str, shape: str, x: float, y: float, yaw: float = 0.0) -> int:
     """Put a catalogue shape on the table at (x, y) and let it settle; returns its body id."""
-    orientation = np.array(world.sim.client.getQuaternionFromEuler([0.0, 0.0, yaw]))
-    body = create_object(world.sim.client, shape, np.array([x, y, 0.0005]), orientation)
-    world.sim.add_body(name, body, is_object=True)
-    world.sim.settle(max_steps=240)
-    return body
+    return world.add_object(name, shape, x, y, yaw)

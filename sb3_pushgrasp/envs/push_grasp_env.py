@@ -18,7 +18,7 @@ from sb3_pushgrasp.actions import ActionCodec, DecodedAction
 from sb3_pushgrasp.sim.cameras import CameraConfig, capture
 from sb3_pushgrasp.sim.contact import ContactModel
 from sb3_pushgrasp.sim.objects import resolve_object_set
-from sb3_pushgrasp.sim.primitives import grasp, push
+from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z, grasp, push
 from sb3_pushgrasp.sim.scenes import SceneSpec, generate_scene, remove_objects_outside
 from sb3_pushgrasp.sim.simulator import display_problem
 from sb3_pushgrasp.sim.tabletop import Tabletop
@@ -28,8 +28,6 @@ __all__ = ["PushGraspEnv", "change_threshold_pixels"]
 
 OCCUPIED_HEIGHT = 0.01  # metres: a pixel higher than this holds an object
 CHANGE_HEIGHT = 0.01  # metres: a pixel whose height moved more than this changed
-GRASP_DEPTH = 0.03  # grasp this far below the local surface, metres
-MIN_GRASP_Z = 0.01  # never lower than this above the table (fingertips just clear it), metres
 PUSH_CLEARANCE = 0.01  # push this far above the local support surface, metres
 RENDER_SIZE = (480, 360)
 

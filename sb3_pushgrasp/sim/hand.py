@@ -15,6 +15,7 @@ import os
 import re
 import tempfile
 from dataclasses import dataclass
+from functools import cache
 
 import pybullet_data
 
@@ -33,10 +34,10 @@ class Box:
     size: tuple[float, float, float]
 
     def urdf(self, flip: bool) -> str:
-        """A ``<collision>`` element; ``flip`` turns it half a turn about z (the right finger)."""
+        """A ``<collision>`` element; ``flip`` turns it half a turn about z (the right finger, whose
+        frame faces the other way: its box centre is mirrored in x and y, as the shipped ``rpy`` does)."""
         x, y, z = self.centre
-        rpy = "0 0 3.14159265359" if flip else "0 0 0"
-        # The origin's rpy turns the box about the finger frame, so its centre is turned with it.
+        rpy = "0 0 3.14159265359" if flip else "0 0 0"  # a no-op for a box; kept to match the shipped origin
         centre = f"{-x if flip else x:.5f} {-y if flip else y:.5f} {z:.5f}"
         sx, sy, sz = self.size
         return (f'<collision><origin rpy="{rpy}" xyz="{centre}"/>'
@@ -68,13 +69,20 @@ def _hand_text(shipped: str, mesh_dir: str) -> str:
     return text.replace("package://meshes/", mesh_dir.rstrip("/") + "/")
 
 
-def panda_urdf() -> str:
-    """Path of the Panda URDF with the hand of this module, written once per content to the temp dir."""
+@cache
+def _urdf_text() -> tuple[str, str]:
+    """The rewritten URDF and the file name it goes by (its content's digest): read once a process."""
     root = os.path.join(pybullet_data.getDataPath(), "franka_panda")
     with open(os.path.join(root, "panda.urdf"), encoding="utf-8") as handle:
         text = _hand_text(handle.read(), os.path.join(root, "meshes"))
-    digest = hashlib.sha1(text.encode()).hexdigest()[:12]
-    path = os.path.join(tempfile.gettempdir(), f"sb3_pushgrasp_panda_{digest}.urdf")
+    return text, f"sb3_pushgrasp_panda_{hashlib.sha1(text.encode()).hexdigest()[:12]}.urdf"
+
+
+def panda_urdf() -> str:
+    """Path of the Panda URDF with the hand of this module, written once per content to the temp dir
+    (and again where something removed it: every robot built asks)."""
+    text, name = _urdf_text()
+    path = os.path.join(tempfile.gettempdir(), name)
     if not os.path.exists(path):
         fd, scratch = tempfile.mkstemp(suffix=".urdf", dir=tempfile.gettempdir())
         with os.fdopen(fd, "w", encoding="utf-8") as handle:

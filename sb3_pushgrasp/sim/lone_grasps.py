@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sb3_pushgrasp.sim.objects import ALL_SHAPES, ShapeSpec, create_object
+from sb3_pushgrasp.sim.objects import ALL_SHAPES, ShapeSpec
 from sb3_pushgrasp.sim.panda import FINGER_OPEN
-from sb3_pushgrasp.sim.primitives import grasp
+from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z, grasp
 from sb3_pushgrasp.sim.scenes import SceneSpec
 from sb3_pushgrasp.sim.tabletop import Tabletop
 from sb3_pushgrasp.vision.heightmap import HeightmapGrid
@@ -24,7 +24,6 @@ from sb3_pushgrasp.vision.heightmap import HeightmapGrid
 __all__ = ["FIT_CLEARANCE", "LoneGrasp", "across_extent", "centroid", "fits_opening", "sweep"]
 
 FIT_CLEARANCE = 0.005  # metres each open pad must keep from the object on its way down
-GRASP_DEPTH, MIN_GRASP_Z = 0.03, 0.01  # the env's grasp height: 3 cm under the top, at least 1 cm up
 
 
 @dataclass(frozen=True)
@@ -46,6 +45,12 @@ class LoneGrasp:
     peak_force: float
 
 
+def _turned(points: np.ndarray, yaw: float) -> np.ndarray:
+    """Shape-frame xy points ``(N, 2)`` turned ``yaw`` radians counter-clockwise: world axes."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.asarray(points) @ np.array([[c, s], [-s, c]])
+
+
 def _footprint(spec: ShapeSpec, yaw: float) -> np.ndarray:
     """Corner points ``(N, 2)`` of the shape's footprint in the world's axes about its frame, metres."""
     points: list[tuple[float, float]] = []
@@ -59,26 +64,20 @@ def _footprint(spec: ShapeSpec, yaw: float) -> np.ndarray:
             points += [(ox + r * math.cos(a), oy + r * math.sin(a)) for a in np.linspace(0, 2 * math.pi, 64, endpoint=False)]
         else:
             points += [(ox + x, oy + y) for x, y in part.outline]
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.asarray(points) @ np.array([[c, s], [-s, c]])
+    return _turned(np.asarray(points), yaw)
 
 
 def centroid(spec: ShapeSpec, yaw: float) -> np.ndarray:
     """Volume centroid ``(2,)`` of the shape in the world's axes about its frame, metres."""
     total = np.zeros(2)
     for part in spec.parts:
-        if part.kind == "prism":
-            outline = np.asarray(part.outline)
-            local = outline.mean(axis=0) if len(outline) < 4 else _polygon_centroid(outline)
-        else:
-            local = np.zeros(2)
+        local = _polygon_centroid(np.asarray(part.outline)) if part.kind == "prism" else np.zeros(2)
         total += part.volume * (local + np.asarray(part.offset[:2]))
-    local = total / spec.volume
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([c * local[0] - s * local[1], s * local[0] + c * local[1]])
+    return _turned(total[None] / spec.volume, yaw)[0]
 
 
 def _polygon_centroid(outline: np.ndarray) -> np.ndarray:
+    """Area centroid ``(2,)`` of a simple polygon ``(N, 2)`` (the shoelace formula's moments)."""
     x, y = outline[:, 0], outline[:, 1]
     cross = x * np.roll(y, -1) - np.roll(x, -1) * y
     area = cross.sum() / 2
@@ -99,10 +98,7 @@ def fits_opening(spec: ShapeSpec, yaw: float, angle: float, point: np.ndarray, c
 
 def _place_lone(world: Tabletop, shape: str, x: float, y: float, yaw: float) -> str:
     world.load_scene(SceneSpec((), "empty"))
-    orientation = np.array(world.sim.client.getQuaternionFromEuler([0.0, 0.0, yaw]))
-    body = create_object(world.sim.client, shape, np.array([x, y, 0.0005]), orientation, contact=world.contact)
-    world.sim.add_body("target", body, is_object=True)
-    world.sim.settle(max_steps=240)
+    world.add_object("target", shape, x, y, yaw)
     return "target"
 
 

@@ -30,12 +30,12 @@ HAND_LINK = 8
 # Free-space motions stop this far (metres) from anything they would touch; physics takes over there.
 FINGER_MARGIN = 0.002
 MOTION_MARGIN = 0.005
-GRIP_SETTLE_STEPS = 8
+GRIP_SETTLE_STEPS = 8  # a close ends when both fingers have been still this many physics steps
 SHUT_OPENING = 5e-4  # metres between the pads: the fingers are shut
 # While pads meet a body, the solver needs more iterations: with 20 a finger sinks into a light block
 # (the motor, the block and the other finger in one chain converge slowly); with 150 it does not.
 GRIP_SOLVER_ITERATIONS = 150
-GRIP_RAMP_STEPS = 12  # the grip force rises to finger_force over this many physics steps (50 ms)  # a close ends when both fingers have been still this many physics steps
+GRIP_RAMP_STEPS = 12  # the grip force rises to finger_force over this many physics steps (50 ms)
 
 
 @dataclass(frozen=True)
@@ -152,10 +152,6 @@ class Panda:
         """Total normal force on the arm and hand from every other body (objects, table), newtons."""
         return float(sum(contact[9] for contact in self.client.getContactPoints(bodyA=self.body)
                          if contact[2] != self.body))
-
-    def finger_bodies_in_contact(self) -> set[int]:
-        """Ids of bodies touching either finger."""
-        return set().union(*(self._finger_touch(finger)[0] for finger in FINGER_JOINTS))
 
     def bodies_between_pads(self) -> set[int]:
         """Ids of bodies touching both fingers: what the hand holds."""
@@ -367,32 +363,31 @@ class Panda:
                 self.client.resetJointState(self.body, finger, opening)
             if opening == 0.0:
                 break
-        self._finger_target = opening
 
     def move_tool_freely(self, position: np.ndarray, orientation: tuple[float, ...], margin: float = MOTION_MARGIN,
-                         max_iterations: int = 40) -> tuple[bool, int]:
+                         max_iterations: int = 40) -> bool:
         """Teleport the tool along the straight line to ``position`` until any part of the robot is
         ``margin`` metres from the next body on its way (no physics step: nothing is touched).
 
         The arm is set by IK at each advance and held where it stops, so a physics motion can go on
-        from there. :return: ``(reached the goal, advances made)``.
+        from there. :return: whether it reached the goal.
         """
         goal = np.asarray(position, dtype=np.float64)
-        for iteration in range(max_iterations):
+        for _ in range(max_iterations):
             here = self.tool_pose()[0]
             remaining = float(np.linalg.norm(goal - here))
             if remaining < 5e-4:
-                return True, iteration
+                return True
             direction = (goal - here) / remaining
             room = self._clearance(None, direction, search=remaining + margin)
             move = min(room - margin, remaining, 0.05)
             if move <= 1e-4:
-                return False, iteration
+                return False
             joints = self.client.calculateInverseKinematics(self.body, TOOL_LINK, list(here + direction * move),
                                                             list(orientation), maxNumIterations=50,
                                                             residualThreshold=1e-5)
             self.set_joints(np.clip(np.array(joints[:7]), LOWER_LIMITS, UPPER_LIMITS))
-        return bool(np.linalg.norm(goal - self.tool_pose()[0]) < 1e-3), max_iterations
+        return bool(np.linalg.norm(goal - self.tool_pose()[0]) < 1e-3)
 
 
 class _GripWatch:

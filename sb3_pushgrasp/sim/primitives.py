@@ -22,8 +22,10 @@ from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT, ContactModel
 from sb3_pushgrasp.sim.panda import GripResult, MoveResult, Panda, hand_orientation
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
 
-__all__ = ["GraspResult", "PushResult", "grasp", "push"]
+__all__ = ["GRASP_DEPTH", "MIN_GRASP_Z", "GraspResult", "PushResult", "grasp", "push"]
 
+GRASP_DEPTH = 0.03  # the env grasps this far below the local surface, metres
+MIN_GRASP_Z = 0.01  # never lower than this above the table (fingertips just clear it), metres
 APPROACH_CLEARANCE = 0.12  # metres above the target where the hand appears before descending
 MIN_APPROACH_HEIGHT = 0.22  # metres above the table: higher than any stack in a scene
 LIFT_SLOW = 0.03  # metres of the lift at 0.2 m/s before full speed
@@ -109,8 +111,7 @@ def _guarded_descent(robot: Panda, target: np.ndarray, orientation: tuple[float,
                      max_steps: int, tolerance: float = 0.004) -> MoveResult:
     """Descend straight down to ``target``: kinematically while nothing is within reach, then at
     the contact speed (0.05 m/s) under physics, stopping where the contact force passes ``force_limit``."""
-    reached, _ = robot.move_tool_freely(target, orientation)
-    if reached:
+    if robot.move_tool_freely(target, orientation):
         return MoveResult(True, 0, float(np.linalg.norm(robot.tool_pose()[0] - target)))
     return robot.move_tool(target, orientation, max_steps=max_steps, tolerance=tolerance,
                            waypoint_spacing=CONTACT_SPACING, steps_per_waypoint=CONTACT_STEPS, force_limit=force_limit)

@@ -90,7 +90,6 @@ class Simulator:
         self._closed = False
         self._watcher: Callable[[], None] | None = None
         self._watch_every = self._watched_steps = 1
-        self.steps_taken = 0  # physics steps since this simulator was made (resets included)
         self._before_step: list[Callable[[], None]] = []
         self._configure()
 
@@ -180,7 +179,6 @@ class Simulator:
             for hook in self._before_step:
                 hook()
             self.client.stepSimulation()
-            self.steps_taken += 1
             if self._watcher is not None:
                 self._watched_steps += 1
                 if self._watched_steps % self._watch_every == 0:

@@ -9,6 +9,7 @@ import numpy as np
 
 from sb3_pushgrasp.sim.cameras import CameraConfig, CameraImage, capture_heightmap, make_rig
 from sb3_pushgrasp.sim.contact import ContactModel
+from sb3_pushgrasp.sim.objects import create_object
 from sb3_pushgrasp.sim.panda import Panda
 from sb3_pushgrasp.sim.scenes import SceneBuild, SceneSpec, place_scene
 from sb3_pushgrasp.sim.simulator import Simulator
@@ -56,6 +57,15 @@ class Tabletop:
         self.sim.reset()
         self.robot = self._new_robot()
         return place_scene(self.sim, spec, self.bounds, contact=self.contact)
+
+    def add_object(self, name: str, shape: str, x: float, y: float, yaw: float = 0.0) -> int:
+        """Put a catalogue shape or object file on the table at world ``(x, y)`` (metres), turned
+        ``yaw`` radians about z, with this world's contact model, and let it settle; its body id."""
+        orientation = np.array(self.sim.client.getQuaternionFromEuler([0.0, 0.0, yaw]))
+        body = create_object(self.sim.client, shape, np.array([x, y, 0.0005]), orientation, contact=self.contact)
+        self.sim.add_body(name, body, is_object=True)
+        self.sim.settle(max_steps=240)
+        return body
 
     def _new_robot(self) -> Panda:
         return Panda(self.sim, finger_force=self.contact.grip_force)
