@@ -35,7 +35,7 @@ SHUT_OPENING = 5e-4  # metres between the pads: the fingers are shut
 # While pads meet a body, the solver needs more iterations: with 20 a finger sinks into a light block
 # (the motor, the block and the other finger in one chain converge slowly); with 150 it does not.
 GRIP_SOLVER_ITERATIONS = 150
-GRIP_RAMP_STEPS = 12  # the grip force rises to finger_force over this many physics steps (50 ms)
+GRIP_RAMP_STEPS = 24  # the grip force rises to finger_force over this many physics steps (100 ms)
 
 
 @dataclass(frozen=True)
