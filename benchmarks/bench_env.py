@@ -8,9 +8,10 @@ Random actions on occupied pixels (a random primitive and rotation at a random p
   bytes per observation.
 - ``python benchmarks/bench_env.py --against REF [--pairs N] [--block K]``: this tree's env against
   ``REF``'s (its package exported and renamed, as ``pair_inference.py`` does), fast profile, in one
-  process: each pair runs K actions in each env, back to back, each going first in every other
-  pair (``bench_qnet.paired_times``); the speed-up is the median over pairs (this CPU's speed
-  drifts by up to 3x within minutes). Both envs count their ``stepSimulation`` calls.
+  process: each pair times K env steps in each env (resets not counted), back to back, each going
+  first in every other pair; the speed-up is the median over pairs of the ratio of their step
+  seconds (this CPU's speed drifts by up to 3x within minutes). Both envs count their
+  ``stepSimulation`` calls.
 """
 
 from __future__ import annotations
@@ -24,7 +25,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from bench_qnet import paired_times  # the scripts sit side by side in benchmarks/
 from pair_inference import RENAMED, export_package
 
 class CountedEnv:
@@ -91,12 +91,25 @@ def single(profiles: list[str], steps: int, seed: int) -> None:
         counted.env.close()
 
 
+def paired_step_times(envs: dict[str, CountedEnv], pairs: int, block: int) -> dict[str, list[float]]:
+    """Per pair, the seconds of ``block`` env steps in each env (resets between episodes are not
+    counted), the envs one right after the other, every other pair in reverse order."""
+    for counted in envs.values():
+        counted.act(1)  # warm-up
+    times: dict[str, list[float]] = {name: [] for name in envs}
+    for index in range(pairs):
+        for name, counted in list(envs.items())[::1 if index % 2 == 0 else -1]:
+            counted.act(block)
+            times[name].append(sum(counted.seconds[-block:]))
+    return times
+
+
 def against(ref: str, pairs: int, block: int, seed: int) -> None:
     with tempfile.TemporaryDirectory() as folder:
         export_package(ref, Path(folder))
         sys.path.insert(0, folder)
         envs = {"this tree": CountedEnv("sb3_pushgrasp", "fast", seed), ref: CountedEnv(RENAMED, "fast", seed)}
-        times = paired_times({name: lambda counted=counted: counted.act(block) for name, counted in envs.items()}, pairs)
+        times = paired_step_times(envs, pairs, block)
         for name, counted in envs.items():
             print(describe(name, counted))
         ratios = sorted(old / new for new, old in zip(times["this tree"], times[ref], strict=True))

@@ -17,22 +17,25 @@ physics, so it meets the same contact rules, 4 mm pixels and 22.5° steps as the
     .venv/bin/python benchmarks/scripted_grasps.py --env GraspOnly-v0 --episodes 10
 
 prints per episode the actions, objects grasped and lost, and the running grasp success,
-completion and action efficiency (DESIGN §9).
+completion and action efficiency (DESIGN §9); at the end, the failed grasps by cause (from the
+primitive's own result) and target shape.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+from collections import Counter
 
 import gymnasium as gym
 import numpy as np
 
 import sb3_pushgrasp  # noqa: F401  (registers the env ids)
+from sb3_pushgrasp.envs import push_grasp_env
 from sb3_pushgrasp.callbacks.grasp_metrics import episode_scores
 from sb3_pushgrasp.profiles import get_profile
 from sb3_pushgrasp.sim.objects import ALL_SHAPES
-from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z
+from sb3_pushgrasp.sim.primitives import CLOSED_OPENING, GRASP_DEPTH, MIN_GRASP_Z, GraspResult
 
 UPRIGHT = 0.7  # an object whose z axis has a smaller world-z component lies tipped
 # The open Franka fingers' pads seen from above, metres from the point between the fingertips
@@ -131,6 +134,30 @@ def scripted_action(env, failures: dict[str, int]) -> tuple[int, str]:
     return _flat_grasp(env, x, y, angle), target
 
 
+class GraspRecorder:
+    """Keeps the last :class:`GraspResult` of the env's grasp primitive (the env reports only success)."""
+
+    def __init__(self) -> None:
+        self.last: GraspResult | None = None
+        self._grasp = push_grasp_env.grasp
+        push_grasp_env.grasp = self._record
+
+    def _record(self, *args, **kwargs) -> GraspResult:
+        self.last = self._grasp(*args, **kwargs)
+        return self.last
+
+
+def failure_cause(result: GraspResult | None) -> str:
+    """Why a grasp failed, from its result: where the hand stopped and how far the fingers shut."""
+    if result is None or not result.executed:
+        return "not executed (out of reach)"
+    blocked = "descent blocked" in result.reason
+    shut = result.grip is not None and result.grip.opening < CLOSED_OPENING
+    if blocked:
+        return "descent blocked, fingers " + ("shut on nothing" if shut else "closed on something, not held")
+    return "fingers shut on nothing" if shut else "closed on the object, not held after the lift"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--env", default="GraspOnly-v0")
@@ -139,8 +166,10 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=2000, help="first scene seed (default: 2000)")
     parser.add_argument("--planner", default="clear", choices=["clear", "centre"], help="(default: clear)")
     args = parser.parse_args()
+    recorder = GraspRecorder()
     env = gym.make(args.env, **get_profile(args.profile).env_kwargs)
     inner = env.unwrapped
+    causes: Counter[tuple[str, str]] = Counter()
     successes = attempts = 0
     completions, efficiencies = [], []
     for episode in range(args.episodes):
@@ -158,6 +187,7 @@ def main() -> None:
             attempts += 1
             successes += bool(info["grasp_success"])
             if not info["grasp_success"]:
+                causes[failure_cause(recorder.last), inner._shape_of(target)] += 1
                 failures[target] = failures.get(target, 0) + 1
                 tried.add((target, action))
             done = terminated or truncated
@@ -168,6 +198,9 @@ def main() -> None:
               f"lost {info['objects_out']} | grasp success {successes}/{attempts} = {successes / attempts:.1%}, "
               f"completion {np.mean(completions):.0%}, action efficiency {np.mean(efficiencies):.1%}", flush=True)
     env.close()
+    print(f"failed grasps: {attempts - successes}")
+    for (cause, shape), count in sorted(causes.items(), key=lambda item: -item[1]):
+        print(f"  {count} x {cause} (target {shape})")
 
 
 if __name__ == "__main__":

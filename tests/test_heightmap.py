@@ -131,3 +131,58 @@ def test_bad_grid_size():
         HeightmapGrid(BOUNDS, 0)
     with pytest.raises(ValueError, match="square workspace"):
         HeightmapGrid(WorkspaceBounds(x=(0, 0.4), y=(0, 0.3)), 32)
+
+
+# -- the sparse rasteriser and gap filler against the dense forms they replaced ------------------
+def _dense_points_to_heightmap(points: np.ndarray, colors: np.ndarray, grid: HeightmapGrid) -> Heightmap:
+    """Sort by pixel, then height: the last entry of each pixel's run is its highest point."""
+    z = points[:, 2] - grid.bounds.z[0]
+    rows, cols = grid.world_to_pixel(points[:, 0], points[:, 1])
+    keep = (rows >= 0) & (rows < grid.size) & (cols >= 0) & (cols < grid.size) & (z >= -0.005) & (z <= 0.3)
+    flat, heights, kept = rows[keep] * grid.size + cols[keep], np.clip(z[keep], 0.0, None), colors[keep]
+    order = np.lexsort((heights, flat))
+    flat, heights, kept = flat[order], heights[order], kept[order]
+    last = np.ones(len(flat), dtype=bool)
+    last[:-1] = flat[1:] != flat[:-1]
+    height, color, seen = np.zeros(grid.size ** 2, np.float32), np.zeros((grid.size ** 2, 3), np.uint8), np.zeros(grid.size ** 2, bool)
+    height[flat[last]], color[flat[last]], seen[flat] = heights[last], kept[last], True
+    shape = (grid.size, grid.size)
+    return Heightmap(color.reshape(*shape, 3), height.reshape(shape), seen.reshape(shape))
+
+
+def _dense_fill_gaps(heightmap: Heightmap) -> Heightmap:
+    color, height, seen = heightmap.color.copy(), heightmap.height.copy(), heightmap.seen.copy()
+    rows, cols = height.shape
+    score = np.pad(np.where(seen, height, np.nan), 1, constant_values=np.nan)
+    padded_color = np.pad(color, ((1, 1), (1, 1), (0, 0)))
+    best, best_color = np.full(height.shape, -np.inf, dtype=np.float32), np.zeros_like(color)
+    for (ra, ca), (rb, cb) in (((0, 1), (2, 1)), ((1, 0), (1, 2)), ((0, 0), (2, 2)), ((0, 2), (2, 0))):
+        a, b = score[ra:ra + rows, ca:ca + cols], score[rb:rb + rows, cb:cb + cols]
+        better = ~np.isnan(a) & ~np.isnan(b) & (np.fmin(a, b) > best)
+        best = np.where(better, np.fmin(a, b), best)
+        pair_color = np.where((a <= b)[..., None], padded_color[ra:ra + rows, ca:ca + cols], padded_color[rb:rb + rows, cb:cb + cols])
+        best_color[better] = pair_color[better]
+    fill = ~seen & np.isfinite(best)
+    height[fill], color[fill] = best[fill], best_color[fill]
+    return Heightmap(color, height, seen | fill)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_rasterising_and_filling_match_the_dense_forms(seed):
+    """Random points with many equal heights (the tie goes to the last point) and sparse coverage
+    (many gaps): the same colours, heights and seen pixels, bit for bit."""
+    rng = np.random.default_rng(seed)
+    grid = HeightmapGrid(BOUNDS, 32)
+    count = 600 + 300 * seed
+    points = np.column_stack([rng.uniform(-0.02, 0.34, count), rng.uniform(-0.18, 0.18, count),
+                              rng.integers(-2, 6, count) * 0.004]).astype(np.float32)
+    colors = rng.integers(0, 256, (count, 3), dtype=np.uint8)
+    expected = _dense_points_to_heightmap(points, colors, grid)
+    got = points_to_heightmap(points, colors, grid)
+    for field in ("color", "height", "seen"):
+        np.testing.assert_array_equal(getattr(got, field), getattr(expected, field))
+    assert (~got.seen).sum() > 50 and (got.height > 0).sum() > 50
+    filled, dense = fill_gaps(got), _dense_fill_gaps(expected)
+    for field in ("color", "height", "seen"):
+        np.testing.assert_array_equal(getattr(filled, field), getattr(dense, field))
+    assert filled.seen.sum() > got.seen.sum()

@@ -28,6 +28,20 @@ def test_two_simulators_do_not_share_bodies():
             second.body("cube")
 
 
+def test_what_rested_on_a_removed_body_falls():
+    """Settled bodies sleep (nothing touches them to wake them): a removal wakes them all."""
+    with Simulator() as sim:
+        for name, z in (("lower", 0.0005), ("upper", 0.041)):
+            body = create_object(sim.client, "cube", np.array([0.5, 0.0, z]), np.array([0, 0, 0, 1.0]))
+            sim.add_body(name, body, is_object=True)
+        assert sim.settle(max_steps=960).at_rest
+        sim.step(600)  # asleep by Bullet's own rule too (2 s still)
+        assert sim.pose("upper")[0][2] == pytest.approx(0.06, abs=2e-3)
+        sim.remove_body("lower")
+        sim.step(120)
+        assert sim.pose("upper")[0][2] == pytest.approx(0.02, abs=2e-3)
+
+
 def test_settle_is_bounded_in_steps():
     with Simulator() as sim:
         body = create_object(sim.client, "cube", np.array([0.5, 0.0, 0.3]), np.array([0, 0, 0, 1.0]))
@@ -64,6 +78,26 @@ def test_arm_at_home_is_out_of_view():
         np.testing.assert_array_equal(with_arm.height, without_arm.height)
         np.testing.assert_array_equal(hidden.color, without_arm.color)
         assert not np.array_equal(images[0].rgb, hidden_images[0].rgb)  # the arm is in the picture, not the workspace
+
+
+@pytest.mark.parametrize("rig", ["dual", "single"])
+def test_drawing_the_table_only_under_the_workspace_keeps_the_heightmap(rig):
+    """Random scene plus objects on the workspace's edges and corners (the fast profile's sizes):
+    the same colours and seen pixels, heights within 1 micrometre (a plane's depth interpolated
+    over other triangles), and the whole table back in a picture afterwards."""
+    with Tabletop(rig, heightmap_size=112, camera_image_size=(320, 240)) as world:
+        world.load_scene(generate_scene("random", np.random.default_rng(5), num_objects=8))
+        (x0, x1), (y0, y1) = world.bounds.x, world.bounds.y
+        for k, (x, y) in enumerate([(x0 + 0.01, y0 + 0.01), (x1 - 0.01, y1 - 0.01), (x0 + 0.01, 0.0), (0.5, y1 - 0.01)]):
+            add_object(world, f"edge{k}", "cylinder", x, y)
+        whole, whole_images = world.observe(whole_table=True)
+        patch, patch_images = world.observe()
+        np.testing.assert_array_equal(patch.color, whole.color)
+        np.testing.assert_array_equal(patch.seen, whole.seen)
+        np.testing.assert_allclose(patch.height, whole.height, rtol=0, atol=1e-6)
+        assert not np.array_equal(patch_images[0].rgb, whole_images[0].rgb)  # the table beyond is gone
+        again, again_images = world.observe(whole_table=True)
+        np.testing.assert_array_equal(again_images[0].rgb, whole_images[0].rgb)
 
 
 def test_rigs_see_the_whole_workspace_from_outside():

@@ -35,7 +35,7 @@ def _scene(args: argparse.Namespace) -> int:
     spec = generate_scene(args.scenario, rng, num_objects=args.num_objects)
     with Tabletop(args.rig, profile.heightmap_size, profile.camera_image_size) as table:
         kept = table.load_scene(spec)
-        heightmap, images = table.observe()
+        heightmap, images = table.observe(whole_table=True)
         picture = scene_picture(images, heightmap, table.bounds)
     if not cv2.imwrite(args.out, picture[..., ::-1]):
         raise UsageError(f"cannot write {args.out!r}: OpenCV could not encode a PNG there")

@@ -33,8 +33,9 @@ MOTION_MARGIN = 0.005
 GRIP_SETTLE_STEPS = 8  # a close ends when both fingers have been still this many physics steps
 SHUT_OPENING = 5e-4  # metres between the pads: the fingers are shut
 # While pads meet a body, the solver needs more iterations: with 20 a finger sinks into a light block
-# (the motor, the block and the other finger in one chain converge slowly); with 150 it does not.
-GRIP_SOLVER_ITERATIONS = 150
+# (the motor, the block and the other finger in one chain converge slowly). Over the lone-grasp sweep
+# (952 closes) the deepest penetration was 6.2 mm with 40, 0.84 mm with 60 and with 80, 0.64 mm with 150.
+GRIP_SOLVER_ITERATIONS = 80
 GRIP_RAMP_STEPS = 24  # the grip force rises to finger_force over this many physics steps (100 ms)
 
 

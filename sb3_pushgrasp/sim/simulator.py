@@ -18,9 +18,10 @@ with quiet_output():  # PyBullet prints its build time on import
     import pybullet_data
     from pybullet_utils import bullet_client
 
-__all__ = ["SettleResult", "Simulator", "display_problem"]
+__all__ = ["TABLE_COLOR", "SettleResult", "Simulator", "display_problem"]
 
 CONNECTION_MODES = {"direct": pybullet.DIRECT, "gui": pybullet.GUI}
+TABLE_COLOR = (0.72, 0.72, 0.70, 1.0)  # RGBA of the table top
 X_PROBE_TIMEOUT = 1.0  # seconds to wait for an X server to accept a connection
 
 
@@ -114,7 +115,7 @@ class Simulator:
     def _add_table(self) -> None:
         half = (1.0, 1.0, 0.025)
         collision = self.client.createCollisionShape(self.client.GEOM_BOX, halfExtents=half)
-        visual = self.client.createVisualShape(self.client.GEOM_BOX, halfExtents=half, rgbaColor=(0.72, 0.72, 0.70, 1))
+        visual = self.client.createVisualShape(self.client.GEOM_BOX, halfExtents=half, rgbaColor=TABLE_COLOR)
         table = self.client.createMultiBody(0, collision, visual, basePosition=(0.5, 0.0, -half[2]))
         self.client.changeDynamics(table, -1, lateralFriction=0.6)
         self.add_body(self.TABLE_NAME, table)
@@ -151,6 +152,12 @@ class Simulator:
         self.client.removeBody(self.body(name))
         del self._bodies[name]
         self._objects.discard(name)
+        self.wake_objects()  # what rested on it must fall: nothing touches a sleeping body to wake it
+
+    def wake_objects(self) -> None:
+        """Wake every sleeping scene object (after a change no contact reports, such as a removal)."""
+        for name in self._objects:
+            self.client.changeDynamics(self._bodies[name], -1, activationState=self.client.ACTIVATION_STATE_WAKE_UP)
 
     def pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """World ``(position (3,), quaternion xyzw (4,))`` of a body's base."""
@@ -216,24 +223,31 @@ class Simulator:
         self,
         names: list[str] | None = None,
         max_steps: int = 480,
-        check_every: int = 12,
+        check_every: int = 6,
         linear_tol: float = 0.005,
         angular_tol: float = 0.05,
     ) -> SettleResult:
-        """Step until the named bodies (default: the scene objects) are at rest, or ``max_steps``.
+        """Step until the named bodies (default: the scene objects) are at rest at two checks in a
+        row, ``check_every`` steps apart, or ``max_steps``; bodies that came to rest are put to sleep.
 
+        Sleep (Bullet's own, which it would reach after 2 s still) spares the engine bodies nothing
+        touches: a resting object costs most of a physics step. Any contact with an awake body wakes
+        it, and so does :meth:`remove_body`, for what rested on the removed body.
         :return: the number of steps taken and whether the bodies came to rest.
         """
         if names is None:
             names = self.object_names
-        steps = 0
-        while steps < max_steps:
+        steps, checks_at_rest = 0, 0
+        while steps < max_steps and checks_at_rest < 2:
             chunk = min(check_every, max_steps - steps)
             self.step(chunk)
             steps += chunk
-            if self.is_at_rest(names, linear_tol, angular_tol):
-                return SettleResult(steps=steps, at_rest=True)
-        return SettleResult(steps=steps, at_rest=self.is_at_rest(names, linear_tol, angular_tol))
+            checks_at_rest = checks_at_rest + 1 if self.is_at_rest(names, linear_tol, angular_tol) else 0
+        at_rest = checks_at_rest >= 2 or self.is_at_rest(names, linear_tol, angular_tol)
+        if at_rest:
+            for name in names:
+                self.client.changeDynamics(self.body(name), -1, activationState=self.client.ACTIVATION_STATE_SLEEP)
+        return SettleResult(steps=steps, at_rest=at_rest)
 
     # -- lifetime -------------------------------------------------------------------------------
     def close(self) -> None:

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from contextlib import nullcontext
+import contextlib
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -12,10 +13,12 @@ from sb3_pushgrasp.sim.contact import ContactModel
 from sb3_pushgrasp.sim.objects import create_object
 from sb3_pushgrasp.sim.panda import Panda
 from sb3_pushgrasp.sim.scenes import SceneBuild, SceneSpec, place_scene
-from sb3_pushgrasp.sim.simulator import Simulator
+from sb3_pushgrasp.sim.simulator import TABLE_COLOR, Simulator
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, Heightmap, HeightmapGrid, WorkspaceBounds
 
 __all__ = ["Tabletop"]
+
+PATCH_MARGIN = 0.02  # metres of table drawn around the workspace for the cameras
 
 
 class Tabletop:
@@ -42,7 +45,7 @@ class Tabletop:
         self.bounds = bounds
         self.grid = HeightmapGrid(bounds, heightmap_size)
         self.sim = Simulator(mode)
-        self.robot = self._new_robot()
+        self._new_robot_and_patch()
 
     def load_scene(self, spec: SceneSpec) -> list[str]:
         """Rebuild the world with ``spec``, settled, arm at home; names of the objects kept.
@@ -55,7 +58,7 @@ class Tabletop:
         """:meth:`load_scene`, reporting the objects dropped (outside the workspace, below the
         table, above its top, or fallen out while settling) and why."""
         self.sim.reset()
-        self.robot = self._new_robot()
+        self._new_robot_and_patch()
         return place_scene(self.sim, spec, self.bounds, contact=self.contact)
 
     def add_object(self, name: str, shape: str, x: float, y: float, yaw: float = 0.0) -> int:
@@ -67,16 +70,49 @@ class Tabletop:
         self.sim.settle(max_steps=240)
         return body
 
-    def _new_robot(self) -> Panda:
-        return Panda(self.sim, finger_force=self.contact.grip_force)
+    def _new_robot_and_patch(self) -> None:
+        self.robot = Panda(self.sim, finger_force=self.contact.grip_force)
+        self._patch = self._add_workspace_patch()
 
-    def observe(self, rng: np.random.Generator | None = None, hide_robot: bool = True) -> tuple[Heightmap, list[CameraImage]]:
+    def _add_workspace_patch(self) -> int:
+        """A visual-only copy of the table top under the workspace (and :data:`PATCH_MARGIN`), hidden
+        until :meth:`observe` draws it in place of the whole table; its body id."""
+        client, (x0, x1), (y0, y1) = self.sim.client, self.bounds.x, self.bounds.y
+        x0, y0, x1, y1 = x0 - PATCH_MARGIN, y0 - PATCH_MARGIN, x1 + PATCH_MARGIN, y1 + PATCH_MARGIN
+        corners = [[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]]
+        visual = client.createVisualShape(client.GEOM_MESH, vertices=corners, indices=[0, 1, 2, 0, 2, 3],
+                                          normals=[[0.0, 0.0, 1.0]] * 4, rgbaColor=(*TABLE_COLOR[:3], 0.0))
+        return client.createMultiBody(0, -1, visual)
+
+    @contextlib.contextmanager
+    def _table_only_under_workspace(self) -> Iterator[None]:
+        client, table = self.sim.client, self.sim.body(self.sim.TABLE_NAME)
+        client.changeVisualShape(table, -1, rgbaColor=(*TABLE_COLOR[:3], 0.0))
+        client.changeVisualShape(self._patch, -1, rgbaColor=TABLE_COLOR)
+        try:
+            yield
+        finally:
+            client.changeVisualShape(self._patch, -1, rgbaColor=(*TABLE_COLOR[:3], 0.0))
+            client.changeVisualShape(table, -1, rgbaColor=TABLE_COLOR)
+
+    def observe(self, rng: np.random.Generator | None = None, hide_robot: bool = True,
+                whole_table: bool = False) -> tuple[Heightmap, list[CameraImage]]:
         """Capture every camera and fuse: the heightmap and the raw images.
 
+        TinyRenderer's cost grows with the pixels it draws, so by default it draws only what the
+        heightmap can use (tests pin that the heightmap stays the same):
+
         :param hide_robot: render without the arm. At home it is out of the cameras' view of the
-            workspace (a test pins this), so hiding changes no heightmap pixel and halves render time.
+            workspace, so hiding changes no heightmap pixel and halves render time.
+        :param whole_table: draw the whole table, not only its top under the workspace (a picture
+            for people). A camera pixel beyond that patch sees no table; its ray, continued, ends
+            outside the heightmap or below the table, where no point is kept. About 3x less time.
         """
-        with self.robot.hidden() if hide_robot else nullcontext():
+        with contextlib.ExitStack() as stack:
+            if hide_robot:
+                stack.enter_context(self.robot.hidden())
+            if not whole_table:
+                stack.enter_context(self._table_only_under_workspace())
             return capture_heightmap(self.sim, self.cameras, self.grid, rng)
 
     def close(self) -> None:

@@ -177,17 +177,15 @@ def points_to_heightmap(
     flat = rows[keep] * grid.size + cols[keep]
     heights = np.clip(z[keep], 0.0, None)
     kept_colors = colors[keep]
-    # Sort by pixel, then height: the last entry of each pixel's run is its highest point.
-    order = np.lexsort((heights, flat))
-    flat, heights, kept_colors = flat[order], heights[order], kept_colors[order]
-    last = np.ones(len(flat), dtype=bool)
-    last[:-1] = flat[1:] != flat[:-1]
     height_map = np.zeros(grid.size * grid.size, dtype=np.float32)
+    np.maximum.at(height_map, flat, heights)
+    # Each pixel takes the colour of its highest point; of equal highest points, the last one.
+    highest = np.flatnonzero(heights == height_map[flat])
+    winner = np.full(grid.size * grid.size, -1, dtype=np.int64)
+    np.maximum.at(winner, flat[highest], highest)
+    seen = winner >= 0
     color_map = np.zeros((grid.size * grid.size, 3), dtype=np.uint8)
-    height_map[flat[last]] = heights[last]
-    color_map[flat[last]] = kept_colors[last]
-    seen = np.zeros(grid.size * grid.size, dtype=bool)
-    seen[flat] = True
+    color_map[seen] = kept_colors[winner[seen]]
     shape = (grid.size, grid.size)
     return Heightmap(color=color_map.reshape(*shape, 3), height=height_map.reshape(shape), seen=seen.reshape(shape))
 
@@ -205,25 +203,24 @@ def fill_gaps(heightmap: Heightmap, passes: int = 1) -> Heightmap:
     :param passes: how many passes to run (each closes gaps one pixel wide).
     """
     color, height, seen = heightmap.color.copy(), heightmap.height.copy(), heightmap.seen.copy()
-    rows, cols = height.shape
     pairs = (((0, 1), (2, 1)), ((1, 0), (1, 2)), ((0, 0), (2, 2)), ((0, 2), (2, 0)))
     for _ in range(passes):
         score = np.pad(np.where(seen, height, np.nan), 1, constant_values=np.nan)
         padded_color = np.pad(color, ((1, 1), (1, 1), (0, 0)))
-        best = np.full(height.shape, -np.inf, dtype=np.float32)
-        best_color = np.zeros_like(color)
+        rows, cols = np.nonzero(~seen)  # only unseen pixels can be filled
+        best = np.full(len(rows), -np.inf, dtype=np.float32)
+        best_color = np.zeros((len(rows), 3), dtype=np.uint8)
         for (ra, ca), (rb, cb) in pairs:
-            a, b = score[ra:ra + rows, ca:ca + cols], score[rb:rb + rows, cb:cb + cols]
-            lower = np.fmin(a, b)  # NaN only where both are unseen
-            both = ~np.isnan(a) & ~np.isnan(b)
-            better = both & (lower > best)
-            best = np.where(better, lower, best)
-            source_is_a = a <= b
-            pair_color = np.where(source_is_a[..., None], padded_color[ra:ra + rows, ca:ca + cols],
-                                  padded_color[rb:rb + rows, cb:cb + cols])
-            best_color[better] = pair_color[better]
-        fill = ~seen & np.isfinite(best)
-        height[fill], color[fill], seen = best[fill], best_color[fill], seen | fill
+            a, b = score[rows + ra, cols + ca], score[rows + rb, cols + cb]
+            better = ~np.isnan(a) & ~np.isnan(b) & (np.fmin(a, b) > best)
+            best[better] = np.fmin(a, b)[better]
+            from_a = (a <= b)[better]
+            best_color[better] = np.where(from_a[:, None], padded_color[rows[better] + ra, cols[better] + ca],
+                                          padded_color[rows[better] + rb, cols[better] + cb])
+        fill = np.isfinite(best)
+        height[rows[fill], cols[fill]] = best[fill]
+        color[rows[fill], cols[fill]] = best_color[fill]
+        seen[rows[fill], cols[fill]] = True
     return Heightmap(color=color, height=height, seen=seen)
 
 
