@@ -144,7 +144,8 @@ def _dense_points_to_heightmap(points: np.ndarray, colors: np.ndarray, grid: Hei
     flat, heights, kept = flat[order], heights[order], kept[order]
     last = np.ones(len(flat), dtype=bool)
     last[:-1] = flat[1:] != flat[:-1]
-    height, color, seen = np.zeros(grid.size ** 2, np.float32), np.zeros((grid.size ** 2, 3), np.uint8), np.zeros(grid.size ** 2, bool)
+    pixels = grid.size ** 2
+    height, color, seen = np.zeros(pixels, np.float32), np.zeros((pixels, 3), np.uint8), np.zeros(pixels, bool)
     height[flat[last]], color[flat[last]], seen[flat] = heights[last], kept[last], True
     shape = (grid.size, grid.size)
     return Heightmap(color.reshape(*shape, 3), height.reshape(shape), seen.reshape(shape))
@@ -160,7 +161,8 @@ def _dense_fill_gaps(heightmap: Heightmap) -> Heightmap:
         a, b = score[ra:ra + rows, ca:ca + cols], score[rb:rb + rows, cb:cb + cols]
         better = ~np.isnan(a) & ~np.isnan(b) & (np.fmin(a, b) > best)
         best = np.where(better, np.fmin(a, b), best)
-        pair_color = np.where((a <= b)[..., None], padded_color[ra:ra + rows, ca:ca + cols], padded_color[rb:rb + rows, cb:cb + cols])
+        color_a, color_b = padded_color[ra:ra + rows, ca:ca + cols], padded_color[rb:rb + rows, cb:cb + cols]
+        pair_color = np.where((a <= b)[..., None], color_a, color_b)
         best_color[better] = pair_color[better]
     fill = ~seen & np.isfinite(best)
     height[fill], color[fill] = best[fill], best_color[fill]

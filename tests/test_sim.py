@@ -96,7 +96,7 @@ def test_drawing_the_table_only_under_the_workspace_keeps_the_heightmap(rig):
         np.testing.assert_array_equal(patch.seen, whole.seen)
         np.testing.assert_allclose(patch.height, whole.height, rtol=0, atol=1e-6)
         assert not np.array_equal(patch_images[0].rgb, whole_images[0].rgb)  # the table beyond is gone
-        again, again_images = world.observe(whole_table=True)
+        _, again_images = world.observe(whole_table=True)
         np.testing.assert_array_equal(again_images[0].rgb, whole_images[0].rgb)
 
 
