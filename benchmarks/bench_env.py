@@ -114,7 +114,9 @@ def against(ref: str, pairs: int, block: int, seed: int) -> None:
             print(describe(name, counted))
         ratios = sorted(old / new for new, old in zip(times["this tree"], times[ref], strict=True))
         print(f"fast env, {block} actions a side per pair: speed-up {statistics.median(ratios):.2f}x "
-              f"(median of {pairs} pairs, {ratios[0]:.2f}-{ratios[-1]:.2f}x)")
+              f"(median of {pairs} pairs, {ratios[0]:.2f}-{ratios[-1]:.2f}x); all {pairs * block} steps: "
+              f"{sum(times[ref]):.1f} s against {sum(times['this tree']):.1f} s "
+              f"({sum(times[ref]) / sum(times['this tree']):.2f}x)")
 
 
 def main() -> None:

@@ -186,6 +186,10 @@ def main() -> None:
             actions += 1
             attempts += 1
             successes += bool(info["grasp_success"])
+            if info["objects_out_step"]:
+                outcome = "held" if info["grasp_success"] else failure_cause(recorder.last)
+                print(f"  action {actions}: {info['objects_out_step']} object(s) left the workspace; the grasp "
+                      f"(target {target}): {outcome}")
             if not info["grasp_success"]:
                 causes[failure_cause(recorder.last), inner._shape_of(target)] += 1
                 failures[target] = failures.get(target, 0) + 1

@@ -6,9 +6,9 @@ appears above the target, descends by IK until any part of it is
 freely up to the first body they would meet. Every motion that can touch runs under physics with a
 step budget and is guarded (DESIGN §4a): the rest of a descent at the contact speed (0.05 m/s),
 stopping where the contact force on the arm and hand passes
-:attr:`ContactModel.descent_force_limit`; a push stroke, stopping where it passes
-:attr:`ContactModel.push_force_limit`; the close at the Franka Hand's speed and force; the lift
-until the held object is clear of everything else.
+:attr:`ContactModel.descent_force_limit`; a push stroke (kinematic, too, up to the margin from
+what it meets), stopping where it passes :attr:`ContactModel.push_force_limit`; the close at the
+Franka Hand's speed and force; the lift until the held object is clear of everything else.
 """
 
 from __future__ import annotations
@@ -117,6 +117,15 @@ def _guarded_descent(robot: Panda, target: np.ndarray, orientation: tuple[float,
                            waypoint_spacing=CONTACT_SPACING, steps_per_waypoint=CONTACT_STEPS, force_limit=force_limit)
 
 
+def _guarded_stroke(robot: Panda, end: np.ndarray, orientation: tuple[float, ...], force_limit: float,
+                    max_steps: int) -> MoveResult:
+    """The push stroke to ``end``: kinematically while nothing is within reach, then at 0.2 m/s
+    under physics (5 mm per 6 steps), stopping where the contact force passes ``force_limit``."""
+    if robot.move_tool_freely(end, orientation):
+        return MoveResult(True, 0, float(np.linalg.norm(robot.tool_pose()[0] - end)))
+    return robot.move_tool(end, orientation, max_steps=max_steps, waypoint_spacing=0.005, force_limit=force_limit)
+
+
 def _back_off(robot: Panda, orientation: tuple[float, ...], release_force: float = RELEASE_FORCE,
               clearance: float = BACK_OFF, max_distance: float = 0.02, increment: float = 0.002) -> int:
     """After a guard tripped, raise the hand ``clearance`` metres, and on in ``increment`` steps until
@@ -160,10 +169,13 @@ def _clear_of_others(robot: Panda, table_z: float) -> bool:
 
 
 def _lift(robot: Panda, x: float, y: float, orientation: tuple[float, ...], table_z: float, max_steps: int) -> int:
-    """Raise the hand: :data:`LIFT_SLOW` at 0.2 m/s (a snatch drags the neighbours along), then, where
-    a body is between the pads, at full speed until it is clear of everything
-    (:func:`_clear_of_others`), at most to :data:`LIFT_HEIGHT`, and hold it :data:`HOLD_STEPS`
-    steps. Physics steps used."""
+    """Raise the hand (not at all where nothing is between the pads and nothing presses on the hand
+    with :data:`RELEASE_FORCE`: the arm then goes home through free space): :data:`LIFT_SLOW` at
+    0.2 m/s (a snatch drags the neighbours along), then, where a body is between the pads, at full
+    speed until it is clear of everything (:func:`_clear_of_others`), at most to
+    :data:`LIFT_HEIGHT`, and hold it :data:`HOLD_STEPS` steps. Physics steps used."""
+    if not robot.bodies_between_pads() and robot.contact_force() < RELEASE_FORCE:
+        return 0  # nothing to carry and nothing pressed: the way up is free space, and the arm goes home
     start = robot.tool_pose()[0]
     steps = robot.move_tool(start + np.array([0.0, 0.0, LIFT_SLOW]), orientation, max_steps=max_steps,
                             waypoint_spacing=0.005).steps
@@ -245,13 +257,12 @@ def push(robot: Panda, x: float, y: float, z: float, direction: float, distance:
         return PushResult(False, f"descent blocked {descent.error * 100:.1f} cm above the start", steps,
                           descent.peak_force)
     end = np.array([x + distance * math.cos(direction), y + distance * math.sin(direction), z])
-    stroke = robot.move_tool(end, orientation, max_steps=max(0, max_steps - steps - 24), waypoint_spacing=0.005,
-                             force_limit=contact.push_force_limit)
+    stroke = _guarded_stroke(robot, end, orientation, contact.push_force_limit, max(0, max_steps - steps - 24))
     steps += stroke.steps
-    retract_from = robot.tool_pose()[0]
-    # Up and off what it pushed under physics; the rest of the way home is free space.
-    steps += robot.move_tool(retract_from + np.array([0.0, 0.0, RETRACT]), orientation, max_steps=24,
-                             waypoint_spacing=0.01).steps
+    if stroke.steps > 0:  # it met something: up and off it under physics; the rest of the way is free space
+        retract_from = robot.tool_pose()[0]
+        steps += robot.move_tool(retract_from + np.array([0.0, 0.0, RETRACT]), orientation, max_steps=24,
+                                 waypoint_spacing=0.01).steps
     robot.home()
     peak = max(descent.peak_force, stroke.peak_force)
     if stroke.stopped_by_contact:
