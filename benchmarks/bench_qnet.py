@@ -4,7 +4,10 @@ and replay-buffer bytes per transition.
 Run: ``python benchmarks/bench_qnet.py inference --profile paper`` (224^2, zoom 2, 16 rotations,
 four DenseNet-121 trunks; many minutes on a 2-core CPU: ``--precision``, ``--chunks`` and
 ``--repeats 1`` pick fewer), ``... inference --profile fast``, ``--device cuda`` on a GPU,
-``... train --profile fast``, ``... replay``. Each prints one line per measurement.
+``... train --profile fast``, ``... replay``, ``... flops --profile fast --peak-gflops 64`` (the
+FLOPs of one full inference and of one train step, and the share of the CPU's fp32 peak each
+reaches: cores x FMA units x fp32 lanes per unit x 2 x GHz, which the script cannot detect). Each
+prints one line per measurement.
 """
 
 from __future__ import annotations
@@ -201,9 +204,57 @@ def bench_replay(transitions: int = 30) -> None:
               f"transition ({transitions} random actions of profile {name!r}, {compact.frames_stored} frames)")
 
 
+def counted_flops(function: Callable[[], object]) -> int:
+    """FLOPs of one call (torch's FlopCounterMode: convolutions and matrix products, a multiply-add 2)."""
+    from torch.utils.flop_counter import FlopCounterMode
+
+    with FlopCounterMode(display=False) as counter:
+        function()
+    return int(counter.get_total_flops())
+
+
+def bench_flops(profile: str, repeats: int, batch_size: int, peak_gflops: float | None) -> None:
+    """FLOPs and achieved GFLOP/s of one full Q inference and one train step (PushGraspDQN, target
+    cache empty: every next state's value computed) at the profile, in fp32."""
+    import gymnasium as gym
+    from stable_baselines3.common.logger import configure
+
+    from sb3_pushgrasp import PushGraspDQN
+
+    size, kwargs = PROFILE_TABLE[profile].heightmap_size, {**PROFILE_TABLE[profile].policy_kwargs, "precision": "fp32"}
+    observation, action = make_spaces(size, kwargs["num_rotations"])
+
+    class SpacesOnly(gym.Env):
+        observation_space, action_space = observation, action
+
+    model = PushGraspDQN("PushGraspPolicy", SpacesOnly(), policy_kwargs=kwargs, buffer_size=32, learning_starts=0, seed=0)
+    model.set_logger(configure(None, []))
+    rng = np.random.default_rng(0)
+    for _ in range(16):
+        obs = {"color": rng.integers(0, 256, (1, 3, size, size), dtype=np.uint8),
+               "height": rng.uniform(0, 0.06, (1, 1, size, size)).astype(np.float32)}
+        model.replay_buffer.add(obs, obs, rng.integers(action.n, size=(1, 1)), np.zeros(1), np.zeros(1), [{}])
+    net, obs = model.q_net.eval(), random_obs(size)
+
+    def inference() -> object:
+        with torch.inference_mode():
+            return net(obs)
+
+    parts = {"full inference (1 observation)": inference,
+             f"train step (batch {batch_size}, {batch_size} next-state values computed)":
+                 partial(train_without_reuse, model, batch_size)}
+    for label, function in parts.items():
+        flops = counted_flops(function)
+        seconds = timed(function, repeats)
+        achieved = flops / seconds / 1e9
+        share = f", {100 * achieved / peak_gflops:.1f} % of the {peak_gflops:g} GFLOP/s fp32 peak" if peak_gflops else ""
+        print(f"{profile} {label}, fp32, {torch.get_num_threads()} threads: {flops / 1e9:.2f} GFLOP in {seconds:.3f} s "
+              f"(median of {repeats}) = {achieved:.1f} GFLOP/s{share}", flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", choices=["inference", "train", "replay"])
+    parser.add_argument("what", choices=["inference", "train", "replay", "flops"])
     parser.add_argument("--profile", choices=list(PROFILES), default="fast")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--batch-size", type=int, default=4)
@@ -215,12 +266,15 @@ def main() -> None:
     parser.add_argument("--device", default="cpu", help="inference: torch device (default: cpu)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--transitions", type=int, default=30, help="replay: real transitions stored per profile")
+    parser.add_argument("--peak-gflops", type=float, help="flops: this CPU's fp32 peak, GFLOP/s")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     if args.what == "inference":
         bench_inference(args.profile, args.repeats, args.skip_vpg, args.precision, args.chunks, args.device)
     elif args.what == "train":
         bench_train(args.profile, args.repeats, args.batch_size)
+    elif args.what == "flops":
+        bench_flops(args.profile, args.repeats, args.batch_size, args.peak_gflops)
     else:
         bench_replay(args.transitions)
 

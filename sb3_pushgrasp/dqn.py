@@ -113,6 +113,11 @@ class PushGraspDQN(DQN):
             max_grad_norm=max_grad_norm, **kwargs,
         )
 
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        if self.verbose >= 1:  # once per model built or loaded, as SB3 names the device
+            print(f"precision: {self.q_net.precision} ({self.policy.precision_reason})")
+
     # -- learning -------------------------------------------------------------------------------
     def _decode(self, actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Flat actions ``(B,)`` -> primitive ``(B,)``, rotation ``(B,)``, flat pixel index ``(B,)``."""

@@ -25,13 +25,14 @@ class Profile:
 
 
 PROFILES: dict[str, Profile] = {
-    # 2 mm per pixel, the paper's 224 x 224 top view and network: four DenseNet-121 trunks, input zoom 2.
-    # bf16 with one rotation per batch was the fastest here (benchmarks/bench_qnet.py).
+    # Both in precision "auto": bf16 where the hardware computes it natively (AMX, AVX512-BF16, a CUDA
+    # GPU with bf16), else fp32, since emulated bf16 is slower than fp32 (benchmarks/bench_qnet.py).
+    # 2 mm per pixel, the paper's 224 x 224 top view and network: four DenseNet-121 trunks, input zoom 2,
+    # one rotation per batch.
     "paper": Profile("paper", 224, (640, 480), dict(num_rotations=16, backbone="densenet121", input_zoom=2,
-                                                    precision="bf16", rotation_chunk=1)),
-    # 4 mm per pixel and the small trunk in bf16, all 16 rotations of an observation in one trunk call
-    # (fastest here: benchmarks/bench_qnet.py inference --chunks 4 16): 0.04 to 0.07 s per full Q inference here.
-    "fast": Profile("fast", 112, (320, 240), dict(num_rotations=16, backbone="small", input_zoom=2, precision="bf16",
+                                                    precision="auto", rotation_chunk=1)),
+    # 4 mm per pixel and the small trunk, all 16 rotations of an observation in one trunk call.
+    "fast": Profile("fast", 112, (320, 240), dict(num_rotations=16, backbone="small", input_zoom=2, precision="auto",
                                                   rotation_chunk=16)),
 }
 

@@ -9,7 +9,7 @@ PushGrasp-v0: &dqn
     heightmap_size: 112
     camera_image_size: [320, 240]
     num_rotations: 16
-  policy_kwargs: "dict(num_rotations=16, backbone='small', input_zoom=2, precision='bf16', rotation_chunk=16)"
+  policy_kwargs: "dict(num_rotations=16, backbone='small', input_zoom=2, precision='auto', rotation_chunk=16)"
   learning_rate: 1.0e-4
   gamma: 0.6
   buffer_size: 3000

@@ -1,5 +1,5 @@
 # PushGraspDQN at the fast profile: 112 x 112 heightmaps (4 mm) from two 320 x 240 cameras,
-# 16 rotations, the small trunk in bf16 (about 0.1 s per full Q inference on a 2-core CPU).
+# 16 rotations, the small trunk in precision auto (bf16 where the CPU or GPU computes it natively, else fp32).
 # Read by `sb3-pushgrasp train --profile fast` and `sb3-pushgrasp ablation --profile fast`.
 PushGrasp-v0: &fast
   n_timesteps: 3000
@@ -12,7 +12,7 @@ PushGrasp-v0: &fast
     num_rotations: 16
     backbone: small
     input_zoom: 2
-    precision: bf16
+    precision: auto
     rotation_chunk: 16
   learning_rate: 1.0e-4
   gamma: 0.6

@@ -14,7 +14,7 @@ PushGrasp-v0: &paper
     backbone: densenet121
     pretrained: true
     input_zoom: 2
-    precision: bf16
+    precision: auto
     rotation_chunk: 1
   learning_rate: 1.0e-4
   gamma: 0.6

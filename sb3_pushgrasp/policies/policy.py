@@ -11,7 +11,7 @@ from gymnasium import spaces
 from stable_baselines3 import DQN
 from stable_baselines3.dqn.policies import DQNPolicy
 
-from sb3_pushgrasp.policies.q_network import PushGraspQNetwork, check_spaces, resolve_precision
+from sb3_pushgrasp.policies.q_network import PushGraspQNetwork, check_spaces, precision_choice
 
 __all__ = ["PAPER_OPTIMIZER_KWARGS", "PushGraspPolicy"]
 
@@ -54,9 +54,10 @@ class PushGraspPolicy(DQNPolicy):
                              "pretrained, input_zoom, rotation_chunk, precision, channels_last, optimizer_class, "
                              f"optimizer_kwargs{hint}")
         check_spaces(observation_space, action_space, num_rotations)
+        resolved, self.precision_reason = precision_choice(precision)
         self.q_net_kwargs = dict(num_rotations=num_rotations, backbone=backbone, pretrained=pretrained,
                                  input_zoom=input_zoom, rotation_chunk=rotation_chunk,
-                                 precision=resolve_precision(precision),  # saved resolved: a loaded model runs the same
+                                 precision=resolved,  # saved resolved: a loaded model runs the same
                                  channels_last=channels_last)
         if optimizer_kwargs is None and optimizer_class is torch.optim.SGD:
             optimizer_kwargs = dict(PAPER_OPTIMIZER_KWARGS)

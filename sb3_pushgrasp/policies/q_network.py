@@ -23,30 +23,52 @@ from sb3_pushgrasp.policies.fcn import PrimitiveFCN, normalize_color, normalize_
 from sb3_pushgrasp.policies.inference import InferenceCopy
 from sb3_pushgrasp.policies.rotation import pad_to_diagonal, rotate, unrotate
 
-__all__ = ["PRECISIONS", "PushGraspQNetwork", "check_spaces", "resolve_precision"]
+__all__ = ["PRECISIONS", "PushGraspQNetwork", "check_spaces", "native_bf16", "precision_choice", "resolve_precision"]
 
 PRECISIONS = ("fp32", "bf16", "auto")
 
 
-def native_bf16() -> bool:
-    """Whether bf16 convolutions run natively here: a CUDA GPU that supports bf16 where one is
-    present (SB3's ``device="auto"`` then trains on it), else a CPU with AMX or AVX-512-BF16."""
+def _native_bf16_reason() -> tuple[bool, str]:
+    """Whether bf16 convolutions run natively here, and why: a CUDA GPU where one is present (SB3's
+    ``device="auto"`` then trains on it), else the CPU's AMX or AVX-512-BF16, as torch reports them."""
     if torch.cuda.is_available():
-        return bool(torch.cuda.is_bf16_supported())
+        name = torch.cuda.get_device_name()
+        if torch.cuda.is_bf16_supported():
+            return True, f"the CUDA device {name} computes bf16 natively"
+        return False, f"the CUDA device {name} has no native bf16"
     try:  # private helpers of torch.cpu, present in torch 2.x; without them, assume no
-        return bool(torch.cpu._is_amx_tile_supported() or torch.cpu._is_avx512_bf16_supported())
+        amx, avx512_bf16 = torch.cpu._is_amx_tile_supported(), torch.cpu._is_avx512_bf16_supported()
     except AttributeError:
-        return False
+        return False, "this torch cannot tell whether the CPU has native bf16"
+    if amx:
+        return True, "this CPU has AMX"
+    if avx512_bf16:
+        return True, "this CPU has AVX512-BF16"
+    return False, "this CPU has no native bf16: no AMX, no AVX512-BF16"
+
+
+def native_bf16() -> bool:
+    """Whether bf16 convolutions run natively here (see :func:`precision_choice`)."""
+    return _native_bf16_reason()[0]
+
+
+def precision_choice(precision: str) -> tuple[str, str]:
+    """``(precision, why)``: ``"auto"`` -> ``"bf16"`` where the hardware computes it natively, else
+    ``"fp32"`` (emulated bf16 is slower than fp32); ``"fp32"`` and ``"bf16"`` as asked.
+    ``ValueError`` for unknown names."""
+    if precision not in PRECISIONS:
+        raise ValueError(f"unknown precision {precision!r}; allowed: {', '.join(PRECISIONS)}")
+    if precision == "fp32":
+        return precision, "asked for"
+    native, why = _native_bf16_reason()
+    if precision == "bf16":
+        return precision, "asked for" if native else f"asked for, though {why}: expect it slower than fp32"
+    return ("bf16" if native else "fp32"), why
 
 
 def resolve_precision(precision: str) -> str:
-    """``"auto"`` -> ``"bf16"`` where :func:`native_bf16`, else ``"fp32"``; others unchanged
-    (``ValueError`` for unknown names)."""
-    if precision not in PRECISIONS:
-        raise ValueError(f"unknown precision {precision!r}; allowed: {', '.join(PRECISIONS)}")
-    if precision == "auto":
-        return "bf16" if native_bf16() else "fp32"
-    return precision
+    """The precision of :func:`precision_choice`, without its reason."""
+    return precision_choice(precision)[0]
 
 
 def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, num_rotations: int) -> tuple[int, int]:
