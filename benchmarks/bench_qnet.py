@@ -204,11 +204,22 @@ def bench_replay(transitions: int = 30) -> None:
               f"transition ({transitions} random actions of profile {name!r}, {compact.frames_stored} frames)")
 
 
+def _pointwise_conv_flops(x_shape: tuple[int, ...], w_shape: tuple[int, ...], *args: object,
+                          out_shape: tuple[int, ...] | None = None, **kwargs: object) -> int:
+    from torch.utils.flop_counter import conv_flop_count
+
+    return conv_flop_count(x_shape, w_shape, out_shape, transposed=False)
+
+
 def counted_flops(function: Callable[[], object]) -> int:
-    """FLOPs of one call (torch's FlopCounterMode: convolutions and matrix products, a multiply-add 2)."""
+    """FLOPs of one call (torch's FlopCounterMode: convolutions and matrix products, a multiply-add
+    2; oneDNN's fused convolution + ReLU of the inference copies counted as a convolution)."""
     from torch.utils.flop_counter import FlopCounterMode
 
-    with FlopCounterMode(display=False) as counter:
+    mapping = {}
+    if hasattr(torch.ops.mkldnn, "_convolution_pointwise"):
+        mapping[torch.ops.mkldnn._convolution_pointwise] = _pointwise_conv_flops
+    with FlopCounterMode(display=False, custom_mapping=mapping) as counter:
         function()
     return int(counter.get_total_flops())
 
