@@ -29,7 +29,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--shapes", nargs="+", choices=list(ALL_SHAPES), default=list(ALL_SHAPES))
     args = parser.parse_args()
-    with Tabletop("dual", heightmap_size=32, camera_image_size=(64, 48)) as world:
+    with Tabletop("dual", heightmap_size=32, camera_image_size=(64, 48), arm_visuals=False) as world:
         results = sweep(world, args.shapes, PLACES, [math.radians(y) for y in YAWS_DEG],
                         grid=HeightmapGrid(DEFAULT_BOUNDS, 112))
     by_shape = defaultdict(list)

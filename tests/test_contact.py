@@ -53,7 +53,7 @@ def _packed_row(world: Tabletop, count: int = 5, y: float = 0.0) -> list[float]:
 
 @pytest.fixture
 def world():
-    with Tabletop("dual", heightmap_size=32, camera_image_size=(64, 48)) as tabletop:
+    with Tabletop("dual", heightmap_size=32, camera_image_size=(64, 48), arm_visuals=False) as tabletop:
         yield tabletop
 
 

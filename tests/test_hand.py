@@ -29,7 +29,7 @@ MAX_PENETRATION = 0.001  # metres
 
 @pytest.fixture
 def world():
-    with Tabletop("dual", heightmap_size=32, camera_image_size=(64, 48)) as tabletop:
+    with Tabletop("dual", heightmap_size=32, camera_image_size=(64, 48), arm_visuals=False) as tabletop:
         yield tabletop
 
 

@@ -223,3 +223,22 @@ def test_whole_workspace_reachable_hand_down_at_any_yaw(table, z):
             for angle in np.linspace(0, math.pi, 4, endpoint=False):
                 _, error = table.robot.solve_ik(np.array([x, y, z]), hand_orientation(table.sim.client, angle))
                 assert error < 0.002, (x, y, z, angle, error)
+
+
+def test_a_world_without_the_arms_visual_meshes_differs_only_in_pictures():
+    """The same scene, observation and grasp bit for bit; only a camera that looks at the arm sees
+    the difference."""
+    outcomes, maps, views = [], [], []
+    side = CameraConfig(position=(0.5, -0.8, 0.5), target=(0.3, 0.0, 0.3), fov_deg=70.0, image_size=(64, 48))
+    for visuals in (True, False):
+        with Tabletop("dual", heightmap_size=32, camera_image_size=SMALL_IMAGE, arm_visuals=visuals) as world:
+            world.load_scene(generate_scene("random", np.random.default_rng(3), num_objects=4))
+            maps.append(world.observe()[0])
+            x, y, _ = world.sim.pose(world.sim.object_names[0])[0]
+            top = world.sim.aabb(world.sim.object_names[0])[1][2]
+            outcomes.append(grasp(world.robot, float(x), float(y), max(float(top) - 0.03, 0.01), 0.0, world.bounds))
+            views.append(capture(world.sim, side).rgb)
+    assert outcomes[0] == outcomes[1]
+    for field in ("color", "height", "seen"):
+        np.testing.assert_array_equal(getattr(maps[0], field), getattr(maps[1], field))
+    assert not np.array_equal(views[0], views[1])  # the arm is in this view only with its meshes

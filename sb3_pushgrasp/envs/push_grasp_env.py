@@ -111,8 +111,9 @@ class PushGraspEnv(gym.Env):
         self.max_no_change = max_no_change
         self.render_mode = render_mode
         self.change_threshold = change_threshold_pixels(heightmap_size)
+        # The observation cameras never see the arm: its visual meshes load only where a render shows it.
         self.world = Tabletop(cameras, heightmap_size, camera_image_size, bounds, mode=self._sim_mode(render_mode),
-                              contact=contact)
+                              contact=contact, arm_visuals=render_mode is not None)
         size, z_range = heightmap_size, bounds.z[1] - bounds.z[0]
         self.observation_space = spaces.Dict({
             "color": spaces.Box(0, 255, (3, size, size), np.uint8),

@@ -52,6 +52,7 @@ UPPER_FINGER = Box(centre=(0.0, 0.0145, 0.0175), size=(0.021, 0.024, 0.035))
 _FINGER_COLLISION = re.compile(r"<collision>\s*(<origin[^>]*/>\s*)?<geometry>\s*<mesh filename=\"package://meshes/"
                                r"collision/finger\.obj\"/>\s*</geometry>\s*<material[^>]*/>\s*</collision>")
 _SOFT_CONTACT = re.compile(r"\s*<(stiffness|damping) value=\"[^\"]*\"/>")
+_VISUAL = re.compile(r"\s*<visual>.*?</visual>", re.S)
 
 
 def _hand_text(shipped: str, mesh_dir: str) -> str:
@@ -70,18 +71,24 @@ def _hand_text(shipped: str, mesh_dir: str) -> str:
 
 
 @cache
-def _urdf_text() -> tuple[str, str]:
+def _urdf_text(visuals: bool) -> tuple[str, str]:
     """The rewritten URDF and the file name it goes by (its content's digest): read once a process."""
     root = os.path.join(pybullet_data.getDataPath(), "franka_panda")
     with open(os.path.join(root, "panda.urdf"), encoding="utf-8") as handle:
         text = _hand_text(handle.read(), os.path.join(root, "meshes"))
+    if not visuals:
+        text = _VISUAL.sub("", text)
     return text, f"sb3_pushgrasp_panda_{hashlib.sha1(text.encode()).hexdigest()[:12]}.urdf"
 
 
-def panda_urdf() -> str:
+def panda_urdf(visuals: bool = True) -> str:
     """Path of the Panda URDF with the hand of this module, written once per content to the temp dir
-    (and again where something removed it: every robot built asks)."""
-    text, name = _urdf_text()
+    (and again where something removed it: every robot built asks).
+
+    :param visuals: with the arm's visual meshes (9 MB of OBJ files: about 90 of the 110 ms a
+        robot takes to load). Without them no camera sees the arm; its collisions are the same.
+    """
+    text, name = _urdf_text(visuals)
     path = os.path.join(tempfile.gettempdir(), name)
     if not os.path.exists(path):
         fd, scratch = tempfile.mkstemp(suffix=".urdf", dir=tempfile.gettempdir())

@@ -30,12 +30,15 @@ class Tabletop:
     :param mode: simulator mode, ``"direct"`` or ``"gui"``.
     :param contact: the contact constants (force limits, grip force, density, friction) as a
         :class:`ContactModel`, a dict of its fields, or None for the defaults.
+    :param arm_visuals: load the arm's visual meshes. Without them the arm is invisible to every
+        camera (the observation cameras hide it anyway) and each scene loads in about 25 ms, not 110.
     """
 
     def __init__(self, cameras: str | Sequence[CameraConfig] = "dual", heightmap_size: int = 224,
                  camera_image_size: tuple[int, int] = (640, 480), bounds: WorkspaceBounds = DEFAULT_BOUNDS,
-                 mode: str = "direct", contact: ContactModel | dict | None = None) -> None:
+                 mode: str = "direct", contact: ContactModel | dict | None = None, arm_visuals: bool = True) -> None:
         self.contact = ContactModel.from_value(contact)
+        self.arm_visuals = arm_visuals
         if isinstance(cameras, str):
             self.cameras = make_rig(cameras, bounds, camera_image_size)
         else:
@@ -71,7 +74,7 @@ class Tabletop:
         return body
 
     def _new_robot_and_patch(self) -> None:
-        self.robot = Panda(self.sim, finger_force=self.contact.grip_force)
+        self.robot = Panda(self.sim, finger_force=self.contact.grip_force, visuals=self.arm_visuals)
         self._patch = self._add_workspace_patch()
 
     def _add_workspace_patch(self) -> int:
