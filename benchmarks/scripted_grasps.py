@@ -17,7 +17,7 @@ physics, so it meets the same contact rules, 4 mm pixels and 22.5° steps as the
     .venv/bin/python benchmarks/scripted_grasps.py --env GraspOnly-v0 --episodes 10
 
 prints per episode the actions, objects grasped and lost, and the running grasp success,
-completion and action efficiency (DESIGN §9); at the end, the failed grasps by cause (from the
+completion and action efficiency (docs/design.md §9); at the end, the failed grasps by cause (from the
 primitive's own result) and target shape.
 """
 

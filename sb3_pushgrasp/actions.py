@@ -1,6 +1,6 @@
 """Flat discrete actions <-> (primitive, rotation, row, col), shared by the env and the policy.
 
-Flat index ``a = ((p * R + r) * H + i) * W + j`` (DESIGN §3): the order of a network output
+Flat index ``a = ((p * R + r) * H + i) * W + j`` (docs/design.md §3): the order of a network output
 ``(B, P, R, H, W).flatten(1)``. Rotation ``r`` means the angle ``2 pi r / R``, counter-clockwise
 from world +x seen from above.
 """

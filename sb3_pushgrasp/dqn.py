@@ -1,4 +1,4 @@
-"""PushGraspDQN: SB3's DQN with VPG's selective train step and primitive-wise exploration (DESIGN §8)."""
+"""PushGraspDQN: SB3's DQN with VPG's selective train step and primitive-wise exploration (docs/design.md §8)."""
 
 from __future__ import annotations
 

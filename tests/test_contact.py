@@ -1,4 +1,4 @@
-"""Contact realism (DESIGN §4a): guarded motions, grip, masses, friction, no reward for losing objects.
+"""Contact realism (docs/design.md §4a): guarded motions, grip, masses, friction, no reward for losing objects.
 
 Real PyBullet throughout: these tests pin the physics that makes pushing worth it (a grasp into
 tight clutter fails, a push that opens a gap makes it succeed).

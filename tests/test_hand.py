@@ -1,4 +1,4 @@
-"""The Franka Hand (DESIGN §4a): coupled fingers at the hand's speed and force, pads nothing passes into.
+"""The Franka Hand (docs/design.md §4a): coupled fingers at the hand's speed and force, pads nothing passes into.
 
 Real PyBullet throughout. A learner tries every rotation at every pixel, so the sweep grasps every
 catalogue shape alone at the rotations where it fits the opening, at yaws and places of our own.

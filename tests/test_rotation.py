@@ -1,4 +1,4 @@
-"""The rotation convention of the rotated-input network (DESIGN §3): pure torch, no simulator."""
+"""The rotation convention of the rotated-input network (docs/design.md §3): pure torch, no simulator."""
 
 from __future__ import annotations
 

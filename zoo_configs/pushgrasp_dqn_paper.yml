@@ -1,5 +1,5 @@
 # PushGraspDQN at the paper's profile: 224 x 224 heightmaps (2 mm) from two 640 x 480 cameras,
-# 16 rotations, four DenseNet-121 trunks with ImageNet weights, input zoom 2 (DESIGN §7).
+# 16 rotations, four DenseNet-121 trunks with ImageNet weights, input zoom 2 (docs/design.md §7).
 # pretrained: true needs the torchvision weights in the torch hub cache (or network access);
 # pass a file path instead where neither is there.
 PushGrasp-v0: &paper

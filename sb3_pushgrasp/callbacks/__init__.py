@@ -1,4 +1,4 @@
-"""SB3 callbacks that read the info contract (DESIGN §5)."""
+"""SB3 callbacks that read the info contract (docs/design.md §5)."""
 
 from sb3_pushgrasp.callbacks.grasp_metrics import CSV_COLUMNS, GraspMetricsCallback
 

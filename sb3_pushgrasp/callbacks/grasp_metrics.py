@@ -1,6 +1,6 @@
 """GraspMetricsCallback: grasp success per group of 100 grasped objects, episode metrics, a CSV log.
 
-Reads only ``infos``, ``rewards`` and ``dones`` of each step (DESIGN §5, §9), for any number of envs.
+Reads only ``infos``, ``rewards`` and ``dones`` of each step (docs/design.md §5, §9), for any number of envs.
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ def truncate_csv(path: str, last_step: int) -> int:
 
 def episode_scores(placed: int, grasped: int, actions: int) -> dict[str, float]:
     """An episode's ``completion`` (1.0 when every placed object was grasped) and ``action_efficiency``
-    (objects grasped per action), as DESIGN defines them; both 0.0 where there was nothing to do."""
+    (objects grasped per action), as docs/design.md §9 defines them; both 0.0 where there was nothing to do."""
     return {"completion": float(placed > 0 and grasped >= placed),
             "action_efficiency": grasped / actions if actions else 0.0}
 

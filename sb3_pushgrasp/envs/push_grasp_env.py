@@ -1,6 +1,6 @@
 """PushGraspEnv: a Panda pushes and grasps blocks seen through fused RGB-D heightmaps.
 
-``step()`` reads as the sequence of DESIGN §10: decode, execute, settle, observe, measure.
+``step()`` reads as the sequence of docs/design.md §10: decode, execute, settle, observe, measure.
 """
 
 from __future__ import annotations
@@ -63,7 +63,7 @@ class PushGraspEnv(gym.Env):
     :param render_mode: ``None``, ``"rgb_array"`` (an oblique view for videos) or ``"human"`` (PyBullet's
         GUI; where no display can be had, headless with a warning, never a hang).
     :param height_dtype: ``"float32"`` or ``"float16"`` for the height observation.
-    :param contact: contact constants (DESIGN §4a): a :class:`~sb3_pushgrasp.sim.contact.ContactModel`,
+    :param contact: contact constants (docs/design.md §4a): a :class:`~sb3_pushgrasp.sim.contact.ContactModel`,
         a dict of its fields (``descent_force_limit``, ``push_force_limit``, ``grip_force``,
         ``density``, friction), or None for the defaults.
     """
@@ -162,7 +162,7 @@ class PushGraspEnv(gym.Env):
         self._heightmap = self.world.observe()[0]
         changed, ratio = self._change(before.height, self._heightmap.height)
         self._steps += 1
-        # 'Changed' as in ChangeReward and DESIGN §6: more than the threshold of changed pixels.
+        # 'Changed' as in ChangeReward and docs/design.md §6: more than the threshold of changed pixels.
         self._no_change = 0 if (success or changed > self.change_threshold) else self._no_change + 1
         info = {
             "primitive": decoded.primitive,
@@ -179,7 +179,7 @@ class PushGraspEnv(gym.Env):
         }
         terminated = info["objects_remaining"] == 0
         truncated = not terminated and (self._steps >= self._episode_limit or self._no_change >= self.max_no_change)
-        # The env's own reward: 1 per successful grasp, 0 for a step that lost an object (DESIGN §6).
+        # The env's own reward: 1 per successful grasp, 0 for a step that lost an object (docs/design.md §6).
         reward = float(bool(success) and out_now == 0)
         return self._observation(), reward, terminated, truncated, info
 
@@ -231,7 +231,7 @@ class PushGraspEnv(gym.Env):
 
 
     def target_position(self, action: DecodedAction) -> tuple[float, float, float]:
-        """World target (metres) of a decoded action: pixel centre, z from the height map (DESIGN §3)."""
+        """World target (metres) of a decoded action: pixel centre, z from the height map (docs/design.md §3)."""
         assert self._heightmap is not None
         x, y = self.world.grid.pixel_to_world(action.row, action.col)
         surface = float(self._heightmap.height[action.row, action.col])

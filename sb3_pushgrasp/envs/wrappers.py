@@ -1,4 +1,4 @@
-"""Reward shaping from the info contract (DESIGN §5-§6): works on any env that keeps it.
+"""Reward shaping from the info contract (docs/design.md §5-§6): works on any env that keeps it.
 
 No reward pays for losing objects: a step whose ``info["objects_out_step"]`` is above 0 (an
 object left the workspace) gets the wrapper's failure value, whatever else it did.

@@ -1,4 +1,4 @@
-"""``sb3-pushgrasp evaluate``: the greedy policy on fresh seeds, the paper's metrics (DESIGN §9)."""
+"""``sb3-pushgrasp evaluate``: the greedy policy on fresh seeds, the paper's metrics (docs/design.md §9)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Figures a person reads: maps drawn as the table is seen from above, with axes and colour bars.
 
 Every top-down map is drawn in world metres, +x to the right and +y up (``origin="lower"``:
-heightmap row ``i`` grows with y, DESIGN §3), with the heightmap's pixel columns and rows on the
+heightmap row ``i`` grows with y, docs/design.md §3), with the heightmap's pixel columns and rows on the
 top and right axes and the robot's side marked; an action is drawn in world coordinates, so an
 angle counter-clockwise from +x looks counter-clockwise. Matplotlib (the ``plot`` extra) draws
 them off-screen.

@@ -231,7 +231,7 @@ def _aggregate(results: list[dict[str, Any]], reps: int) -> dict[str, Any]:
 
 
 def _convergence(runs: list[dict[str, Any]], reps: int) -> dict[str, Any]:
-    """First training step at which a full window of 200 grasp attempts reached 80 % (DESIGN §9),
+    """First training step at which a full window of 200 grasp attempts reached 80 % (docs/design.md §9),
     per run; a run that never did counts as its budget (so the IQM is a lower bound then)."""
     from sb3_pushgrasp.experiments.ablation import learning_speed
     from sb3_pushgrasp.experiments.stats import interval_estimates

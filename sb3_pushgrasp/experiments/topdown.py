@@ -1,6 +1,6 @@
 """Heightmap-shaped arrays drawn as the table is seen from above (OpenCV, no GUI).
 
-A heightmap's row ``i`` grows with world y and its column ``j`` with world x (DESIGN §3), so an
+A heightmap's row ``i`` grows with world y and its column ``j`` with world x (docs/design.md §3), so an
 array shown as is puts +y downward: a mirror image of the table seen from above. Every picture of
 a map goes through :func:`top_down` (+x to the right, +y up, the robot's base on the left) and
 draws actions with :func:`draw_action`, so a counter-clockwise angle appears counter-clockwise.

@@ -1,4 +1,4 @@
-"""PrimitiveFCN: the per-primitive fully convolutional Q network of the paper (DESIGN §7).
+"""PrimitiveFCN: the per-primitive fully convolutional Q network of the paper (docs/design.md §7).
 
 Colour trunk + height trunk -> concatenated ("channel-cascaded") -> BN -> ReLU -> 1x1 conv (64)
 -> BN -> ReLU -> 1x1 conv (1) -> bilinear upsampling to the (padded, rotated) input grid.

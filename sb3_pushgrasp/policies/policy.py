@@ -20,7 +20,7 @@ PAPER_OPTIMIZER_KWARGS = {"momentum": 0.9, "weight_decay": 2e-5}
 
 
 class PushGraspPolicy(DQNPolicy):
-    """DQN policy over flat push/grasp x rotation x pixel actions (DESIGN §7).
+    """DQN policy over flat push/grasp x rotation x pixel actions (docs/design.md §7).
 
     Keyword arguments of :class:`~sb3_pushgrasp.policies.q_network.PushGraspQNetwork` (``num_rotations``,
     ``backbone``, ``pretrained``, ``input_zoom``, ``rotation_chunk``, ``precision``, ``channels_last``)

@@ -1,6 +1,6 @@
 """PushGraspQNetwork: an SB3 QNetwork whose Q function is one rotated-input FCN per primitive.
 
-Output order is the codec's (DESIGN §3): ``(B, P, R, H, W).flatten(1)``. ``q_maps`` computes
+Output order is the codec's (docs/design.md §3): ``(B, P, R, H, W).flatten(1)``. ``q_maps`` computes
 only requested (primitive, rotation) maps; ``q_values_at`` one rotation per sample (training).
 """
 

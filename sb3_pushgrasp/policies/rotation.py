@@ -1,4 +1,4 @@
-"""Pad, rotate and un-rotate image batches for the rotated-input Q-network (DESIGN §3, §7).
+"""Pad, rotate and un-rotate image batches for the rotated-input Q-network (docs/design.md §3, §7).
 
 Heightmap axes: column j grows with world x, row i with world y. A world direction at angle
 ``theta`` (counter-clockwise from +x seen from above) is the image direction

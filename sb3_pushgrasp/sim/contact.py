@@ -1,4 +1,4 @@
-"""The one set of contact constants (DESIGN §4a): how the hand stops, grips, and what objects weigh.
+"""The one set of contact constants (docs/design.md §4a): how the hand stops, grips, and what objects weigh.
 
 Each value is a field of :class:`ContactModel` with its source; a :class:`~sb3_pushgrasp.sim.tabletop.Tabletop`
 and the env take a ``ContactModel`` (or a dict of its fields) so every one of them is settable.

@@ -4,7 +4,7 @@ Motion through free space is kinematic (no physics step), since nothing is there
 appears above the target, descends by IK until any part of it is
 :data:`~sb3_pushgrasp.sim.panda.MOTION_MARGIN` from the next body on its way, and the fingers close
 freely up to the first body they would meet. Every motion that can touch runs under physics with a
-step budget and is guarded (DESIGN §4a): the rest of a descent at the contact speed (0.05 m/s),
+step budget and is guarded (docs/design.md §4a): the rest of a descent at the contact speed (0.05 m/s),
 stopping where the contact force on the arm and hand passes
 :attr:`ContactModel.descent_force_limit`; a push stroke (kinematic, too, up to the margin from
 what it meets), stopping where it passes :attr:`ContactModel.push_force_limit`; the close at the

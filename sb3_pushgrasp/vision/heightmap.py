@@ -1,6 +1,6 @@
 """Depth images to top-down heightmaps, multi-view fusion, pixel <-> world (pure NumPy).
 
-Conventions (DESIGN §3-§4):
+Conventions (docs/design.md §3-§4):
 
 - World frame in metres, z up, table top at ``z = bounds.z[0]``.
 - Heightmap pixel ``(row i, col j)`` covers world x in ``[x_min + j*res, x_min + (j+1)*res)``
