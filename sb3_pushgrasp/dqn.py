@@ -15,12 +15,12 @@ from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv, VecEnvWrappe
 from sb3_pushgrasp.buffers import CompactReplayBuffer
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
+from sb3_pushgrasp.vision.heightmap import OCCUPIED_HEIGHT  # "object" exploration picks pixels above it
 
 __all__ = ["EXPLORATIONS", "LOSSES", "PushGraspDQN"]
 
 EXPLORATIONS = ("primitive", "uniform", "object")
 LOSSES = ("huber", "mse")
-OCCUPIED_HEIGHT = 0.01  # metres: "object" exploration picks pixels higher than this
 
 
 class PushGraspDQN(DQN):

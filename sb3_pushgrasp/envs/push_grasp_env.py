@@ -22,11 +22,10 @@ from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z, grasp, push
 from sb3_pushgrasp.sim.scenes import SceneSpec, generate_scene, remove_objects_outside
 from sb3_pushgrasp.sim.simulator import display_problem
 from sb3_pushgrasp.sim.tabletop import Tabletop
-from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, Heightmap, WorkspaceBounds
+from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, Heightmap, WorkspaceBounds
 
 __all__ = ["PushGraspEnv", "change_threshold_pixels"]
 
-OCCUPIED_HEIGHT = 0.01  # metres: a pixel higher than this holds an object
 CHANGE_HEIGHT = 0.01  # metres: a pixel whose height moved more than this changed
 PUSH_CLEARANCE = 0.01  # push this far above the local support surface, metres
 RENDER_SIZE = (480, 360)

@@ -20,6 +20,7 @@ import numpy as np
 
 __all__ = [
     "DEFAULT_BOUNDS",
+    "OCCUPIED_HEIGHT",
     "Heightmap",
     "HeightmapGrid",
     "WorkspaceBounds",
@@ -30,6 +31,8 @@ __all__ = [
     "transform_points",
     "views_to_heightmap",
 ]
+
+OCCUPIED_HEIGHT = 0.01  # metres: a heightmap pixel higher than this holds an object (the one threshold)
 
 
 def _check_interval(name: str, interval: tuple[float, float]) -> tuple[float, float]:
