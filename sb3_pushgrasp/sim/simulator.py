@@ -228,7 +228,7 @@ class Simulator:
         angular_tol: float = 0.05,
     ) -> SettleResult:
         """Step until the named bodies (default: the scene objects) are at rest at two checks in a
-        row, ``check_every`` steps apart, or ``max_steps``; bodies that came to rest are put to sleep.
+        row, ``check_every`` steps apart, or ``max_steps``; scene objects that came to rest are put to sleep.
 
         Sleep (Bullet's own, which it would reach after 2 s still) spares the engine bodies nothing
         touches: a resting object costs most of a physics step. Any contact with an awake body wakes
@@ -246,7 +246,8 @@ class Simulator:
         at_rest = checks_at_rest >= 2 or self.is_at_rest(names, linear_tol, angular_tol)
         if at_rest:
             for name in names:
-                self.client.changeDynamics(self.body(name), -1, activationState=self.client.ACTIVATION_STATE_SLEEP)
+                if name in self._objects:  # never the robot: its motors must keep acting
+                    self.client.changeDynamics(self.body(name), -1, activationState=self.client.ACTIVATION_STATE_SLEEP)
         return SettleResult(steps=steps, at_rest=at_rest)
 
     # -- lifetime -------------------------------------------------------------------------------
