@@ -52,7 +52,9 @@ class PushGraspEnv(gym.Env):
     :param primitives: ``("push", "grasp")`` or ``("grasp",)``.
     :param cameras: ``"dual"``, ``"single"`` or a list of :class:`CameraConfig`.
     :param camera_image_size: ``(width, height)`` of each camera of a named rig.
-    :param scenario: ``"random"``, ``"gathering"``, ``"covering"``, a mix like ``"3U+3K"`` or a scene file.
+    :param scenario: what :func:`~sb3_pushgrasp.sim.scenes.generate_scene` takes: a name of
+        :data:`~sb3_pushgrasp.sim.scenes.SCENARIOS`, a mix like ``"3U+3K"``, ``"challenging"`` (a
+        jittered file of the shipped suite per episode) or a scene file.
     :param num_objects: objects placed per episode for the generated scenarios.
     :param object_set: shape names or object files to draw from, or one string: a shape, a file or a
         named set (``"known"``, ``"novel"``, ``"all"``); default: the known shapes.
