@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -59,6 +60,22 @@ class ActionCodec:
     def shape(self) -> tuple[int, int, int, int]:
         """``(P, R, H, W)``: the Q map layout whose flattening is the action index."""
         return (len(self.primitives), self.num_rotations, self.height, self.width)
+
+    @property
+    def pixels(self) -> int:
+        """Pixels per rotation map, ``H * W``."""
+        return self.height * self.width
+
+    def split(self, flat: Any) -> tuple[Any, Any, Any]:
+        """``(primitive index, rotation, flat pixel index row * W + col)`` of flat indices, unchecked:
+        Python ints, NumPy or torch integer arrays alike (floor division and remainder only)."""
+        rest, pixel = flat // self.pixels, flat % self.pixels
+        return rest // self.num_rotations, rest % self.num_rotations, pixel
+
+    def join(self, primitive: Any, rotation: Any, pixel: Any) -> Any:
+        """Flat indices of primitive indices, rotations and flat pixel indices (the inverse of
+        :meth:`split`), unchecked, for ints, NumPy or torch integer arrays alike."""
+        return (primitive * self.num_rotations + rotation) * self.pixels + pixel
 
     def angle(self, rotation: int) -> float:
         """Angle of rotation index ``r``: ``2 pi r / R`` radians."""

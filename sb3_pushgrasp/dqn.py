@@ -12,6 +12,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule, TrainFreq, TrainFrequencyUnit
 from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv, VecEnvWrapper
 
+from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
@@ -119,12 +120,16 @@ class PushGraspDQN(DQN):
             print(f"precision: {self.q_net.precision} ({self.policy.precision_reason})")
 
     # -- learning -------------------------------------------------------------------------------
+    @property
+    def codec(self) -> ActionCodec:
+        """The action layout of the Q-network's output. The env's primitives are the last ``P`` of
+        ``("push", "grasp")`` (both, or grasp only): grasp is the last primitive."""
+        net = self.q_net
+        return ActionCodec(PRIMITIVE_NAMES[-net.num_primitives:], net.num_rotations, net.size, net.size)
+
     def _decode(self, actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Flat actions ``(B,)`` -> primitive ``(B,)``, rotation ``(B,)``, flat pixel index ``(B,)``."""
-        net = self.q_net
-        pixels = net.size * net.size
-        rest, pixel = actions // pixels, actions % pixels
-        return rest // net.num_rotations, rest % net.num_rotations, pixel
+        return self.codec.split(actions)
 
     def _sample(self, batch_size: int) -> Any:
         """A training batch: SB3's uniform draw, whose first row is the newest transition where
@@ -256,13 +261,13 @@ class PushGraspDQN(DQN):
     def _symmetric_grasps(self, replay_data: Any, target: torch.Tensor) -> tuple[dict, torch.Tensor, torch.Tensor] | None:
         """Grasps of the batch at the opposite rotation (same pixel, same target), or None."""
         primitive, rotation, pixel = self._decode(replay_data.actions.reshape(-1).long())
-        grasp_index = self.q_net.num_primitives - 1  # "grasp" is the last primitive in every codec
-        chosen = torch.nonzero(primitive == grasp_index, as_tuple=True)[0]
+        codec = self.codec
+        chosen = torch.nonzero(primitive == codec.primitive_index("grasp"), as_tuple=True)[0]
         if self.q_net.num_rotations % 2 or len(chosen) == 0:
             return None
         net = self.q_net
         opposite = (rotation[chosen] + net.num_rotations // 2) % net.num_rotations
-        actions = (primitive[chosen] * net.num_rotations + opposite) * net.size * net.size + pixel[chosen]
+        actions = codec.join(primitive[chosen], opposite, pixel[chosen])
         observations = {key: value[chosen] for key, value in replay_data.observations.items()}
         return observations, actions, target[chosen]
 
@@ -299,8 +304,8 @@ class PushGraspDQN(DQN):
         """Actions for a batch; rows where ``explore`` is True follow the exploration rule."""
         net = self.q_net
         obs_tensor = cast(dict[str, torch.Tensor], self.policy.obs_to_tensor(observation)[0])
-        batch = len(explore)
-        per_primitive = net.num_rotations * net.size * net.size
+        batch, codec = len(explore), self.codec
+        per_primitive = codec.num_rotations * codec.pixels
         if self.exploration == "object":
             actions = self._greedy(obs_tensor) if not explore.all() else np.zeros(batch, dtype=np.int64)
             heights = np.asarray(observation["height"]).reshape(batch, -1)
@@ -308,7 +313,7 @@ class PushGraspDQN(DQN):
                 occupied = np.nonzero(heights[b] > OCCUPIED_HEIGHT)[0]
                 pixel = np.random.choice(occupied) if len(occupied) else np.random.randint(net.size * net.size)
                 primitive, rotation = np.random.randint(net.num_primitives), np.random.randint(net.num_rotations)
-                actions[b] = (primitive * net.num_rotations + rotation) * net.size * net.size + pixel
+                actions[b] = codec.join(primitive, rotation, pixel)
             return actions
         with torch.no_grad():
             q = net(obs_tensor).view(batch, net.num_primitives, per_primitive).cpu().numpy()

@@ -244,6 +244,21 @@ def test_codec_round_trip_and_order():
     assert codec.angle(1) == pytest.approx(math.pi / 2)
 
 
+def test_codec_splits_and_joins_numpy_and_torch_arrays_as_it_decodes():
+    """The one layout for the env (NumPy, ints) and the DQN (torch tensors)."""
+    import torch
+
+    codec = ActionCodec(("push", "grasp"), 4, 5, 6)
+    flat = np.arange(codec.n)
+    expected = np.array([[d.primitive_index, d.rotation, d.row * codec.width + d.col]
+                         for d in (codec.decode(int(a)) for a in flat)]).T
+    for array in (flat, torch.from_numpy(flat)):
+        parts = codec.split(array)
+        np.testing.assert_array_equal(np.stack([np.asarray(part) for part in parts]), expected)
+        np.testing.assert_array_equal(np.asarray(codec.join(*parts)), flat)
+    assert codec.join(1, 3, 29) == codec.encode("grasp", 3, 4, 5) == codec.n - 1
+
+
 def test_module_prefixed_id_imports_the_package():
     env = gym.make("sb3_pushgrasp:PushGrasp-v0", **TINY)
     assert isinstance(env.unwrapped, PushGraspEnv) and env.unwrapped.codec.num_rotations == 4
