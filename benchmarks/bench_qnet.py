@@ -114,29 +114,35 @@ def bench_inference(profile: str, repeats: int, skip_vpg: bool, precisions: list
     return results
 
 
-def bench_train(profile: str, repeats: int, batch_size: int) -> None:
+def model_with_buffer(algorithm: type, size: int, policy_kwargs: dict, transitions: int = 16) -> object:
+    """``algorithm("PushGraspPolicy", ...)`` on spaces of ``size``, with ``transitions`` random
+    transitions (seeded) in its replay buffer and a silent logger: ready for ``train``."""
     import gymnasium as gym
-    from stable_baselines3 import DQN
     from stable_baselines3.common.logger import configure
 
-    from sb3_pushgrasp import PushGraspDQN
-
-    size, kwargs = PROFILE_TABLE[profile].heightmap_size, PROFILE_TABLE[profile].policy_kwargs  # as users train
-    observation, action = make_spaces(size, kwargs["num_rotations"])
+    observation, action = make_spaces(size, policy_kwargs["num_rotations"])
 
     class SpacesOnly(gym.Env):
         observation_space, action_space = observation, action
 
-    models = {}
-    for algorithm in (PushGraspDQN, DQN):
-        model = algorithm("PushGraspPolicy", SpacesOnly(), policy_kwargs=kwargs, buffer_size=32, learning_starts=0, seed=0)
-        model.set_logger(configure(None, []))
-        rng = np.random.default_rng(0)
-        for _ in range(16):
-            obs = {"color": rng.integers(0, 256, (1, 3, size, size), dtype=np.uint8),
-                   "height": rng.uniform(0, 0.06, (1, 1, size, size)).astype(np.float32)}
-            model.replay_buffer.add(obs, obs, rng.integers(action.n, size=(1, 1)), np.zeros(1), np.zeros(1), [{}])
-        models[algorithm.__name__] = model
+    model = algorithm("PushGraspPolicy", SpacesOnly(), policy_kwargs=policy_kwargs, buffer_size=32, learning_starts=0,
+                      seed=0)
+    model.set_logger(configure(None, []))
+    rng = np.random.default_rng(0)
+    for _ in range(transitions):
+        obs = {"color": rng.integers(0, 256, (1, 3, size, size), dtype=np.uint8),
+               "height": rng.uniform(0, 0.06, (1, 1, size, size)).astype(np.float32)}
+        model.replay_buffer.add(obs, obs, rng.integers(action.n, size=(1, 1)), np.zeros(1), np.zeros(1), [{}])
+    return model
+
+
+def bench_train(profile: str, repeats: int, batch_size: int) -> None:
+    from stable_baselines3 import DQN
+
+    from sb3_pushgrasp import PushGraspDQN
+
+    size, kwargs = PROFILE_TABLE[profile].heightmap_size, PROFILE_TABLE[profile].policy_kwargs  # as users train
+    models = {algorithm.__name__: model_with_buffer(algorithm, size, kwargs) for algorithm in (PushGraspDQN, DQN)}
     times = paired_times({name: partial(train_without_reuse, model, batch_size) for name, model in models.items()},
                          repeats)
     for name, seconds in times.items():
@@ -227,24 +233,10 @@ def counted_flops(function: Callable[[], object]) -> int:
 def bench_flops(profile: str, repeats: int, batch_size: int, peak_gflops: float | None) -> None:
     """FLOPs and achieved GFLOP/s of one full Q inference and one train step (PushGraspDQN, target
     cache empty: every next state's value computed) at the profile, in fp32."""
-    import gymnasium as gym
-    from stable_baselines3.common.logger import configure
-
     from sb3_pushgrasp import PushGraspDQN
 
-    size, kwargs = PROFILE_TABLE[profile].heightmap_size, {**PROFILE_TABLE[profile].policy_kwargs, "precision": "fp32"}
-    observation, action = make_spaces(size, kwargs["num_rotations"])
-
-    class SpacesOnly(gym.Env):
-        observation_space, action_space = observation, action
-
-    model = PushGraspDQN("PushGraspPolicy", SpacesOnly(), policy_kwargs=kwargs, buffer_size=32, learning_starts=0, seed=0)
-    model.set_logger(configure(None, []))
-    rng = np.random.default_rng(0)
-    for _ in range(16):
-        obs = {"color": rng.integers(0, 256, (1, 3, size, size), dtype=np.uint8),
-               "height": rng.uniform(0, 0.06, (1, 1, size, size)).astype(np.float32)}
-        model.replay_buffer.add(obs, obs, rng.integers(action.n, size=(1, 1)), np.zeros(1), np.zeros(1), [{}])
+    size = PROFILE_TABLE[profile].heightmap_size
+    model = model_with_buffer(PushGraspDQN, size, {**PROFILE_TABLE[profile].policy_kwargs, "precision": "fp32"})
     net, obs = model.q_net.eval(), random_obs(size)
 
     def inference() -> object:
