@@ -311,7 +311,7 @@ class PushGraspDQN(DQN):
             heights = np.asarray(observation["height"]).reshape(batch, -1)
             for b in np.nonzero(explore)[0]:
                 occupied = np.nonzero(heights[b] > OCCUPIED_HEIGHT)[0]
-                pixel = np.random.choice(occupied) if len(occupied) else np.random.randint(net.size * net.size)
+                pixel = np.random.choice(occupied) if len(occupied) else np.random.randint(codec.pixels)
                 primitive, rotation = np.random.randint(net.num_primitives), np.random.randint(net.num_rotations)
                 actions[b] = codec.join(primitive, rotation, pixel)
             return actions

@@ -107,23 +107,29 @@ def _teleport_above(robot: Panda, x: float, y: float, z: float, orientation: tup
     return True
 
 
+def _free_then_guarded(robot: Panda, goal: np.ndarray, orientation: tuple[float, ...], **move: object) -> MoveResult:
+    """Move the tool to ``goal`` kinematically while nothing is within reach, then the rest under
+    physics (:meth:`Panda.move_tool` with ``move``); a goal reached freely took no physics step."""
+    if robot.move_tool_freely(goal, orientation):
+        return MoveResult(True, 0, float(np.linalg.norm(robot.tool_pose()[0] - goal)))
+    return robot.move_tool(goal, orientation, **move)  # type: ignore[arg-type]
+
+
 def _guarded_descent(robot: Panda, target: np.ndarray, orientation: tuple[float, ...], force_limit: float,
                      max_steps: int, tolerance: float = 0.004) -> MoveResult:
     """Descend straight down to ``target``: kinematically while nothing is within reach, then at
     the contact speed (0.05 m/s) under physics, stopping where the contact force passes ``force_limit``."""
-    if robot.move_tool_freely(target, orientation):
-        return MoveResult(True, 0, float(np.linalg.norm(robot.tool_pose()[0] - target)))
-    return robot.move_tool(target, orientation, max_steps=max_steps, tolerance=tolerance,
-                           waypoint_spacing=CONTACT_SPACING, steps_per_waypoint=CONTACT_STEPS, force_limit=force_limit)
+    return _free_then_guarded(robot, target, orientation, max_steps=max_steps, tolerance=tolerance,
+                              waypoint_spacing=CONTACT_SPACING, steps_per_waypoint=CONTACT_STEPS,
+                              force_limit=force_limit)
 
 
 def _guarded_stroke(robot: Panda, end: np.ndarray, orientation: tuple[float, ...], force_limit: float,
                     max_steps: int) -> MoveResult:
     """The push stroke to ``end``: kinematically while nothing is within reach, then at 0.2 m/s
     under physics (5 mm per 6 steps), stopping where the contact force passes ``force_limit``."""
-    if robot.move_tool_freely(end, orientation):
-        return MoveResult(True, 0, float(np.linalg.norm(robot.tool_pose()[0] - end)))
-    return robot.move_tool(end, orientation, max_steps=max_steps, waypoint_spacing=0.005, force_limit=force_limit)
+    return _free_then_guarded(robot, end, orientation, max_steps=max_steps, waypoint_spacing=0.005,
+                              force_limit=force_limit)
 
 
 def _back_off(robot: Panda, orientation: tuple[float, ...], release_force: float = RELEASE_FORCE,
