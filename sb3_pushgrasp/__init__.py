@@ -1,14 +1,17 @@
 """sb3_pushgrasp: pushing-grasping collaboration with a dual-view DQN, for Stable-Baselines3.
 
 Importing the package registers the env ids ``PushGrasp-v0``, ``PushGraspSingleView-v0``,
-``GraspOnly-v0`` and ``PushGraspSingleReward-v0`` with Gymnasium, and the policy alias
-``"PushGraspPolicy"`` with SB3's ``DQN`` and with ``PushGraspDQN``. It imports neither torch nor
-PyBullet: the public names below load on first use.
+``GraspOnly-v0`` and ``PushGraspSingleReward-v0`` with Gymnasium (``gym.make("sb3_pushgrasp:PushGrasp-v0")``
+imports it for you). It imports neither torch nor PyBullet: the public names below load on first
+use. ``PushGraspDQN("PushGraspPolicy", env)`` finds the policy through the class's own
+``policy_aliases``; for SB3's plain ``DQN`` pass the class, ``DQN(PushGraspPolicy, env)``, or import
+SB3 first, as RL-Zoo does (docs/design.md §7).
 """
 
+import sys
 from typing import Any
 
-from sb3_pushgrasp._lazy import lazy_attribute, register_policy_alias
+from sb3_pushgrasp._lazy import lazy_attribute
 from sb3_pushgrasp.envs.registration import register_envs
 
 __version__ = "0.1.0"
@@ -33,4 +36,7 @@ def __dir__() -> list[str]:
 
 
 register_envs()
-register_policy_alias()  # DQN("PushGraspPolicy", env) works too
+if "stable_baselines3" in sys.modules:  # RL-Zoo's --gym-packages route: SB3 is loaded, DQN("PushGraspPolicy") follows
+    from sb3_pushgrasp.policies.policy import add_sb3_dqn_alias
+
+    add_sb3_dqn_alias()

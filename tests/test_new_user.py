@@ -143,12 +143,37 @@ def test_help_and_usage_errors_load_neither_torch_nor_pybullet():
     assert "HEAVY []" in result.stdout
 
 
-@pytest.mark.parametrize("first", ["sb3_pushgrasp", "stable_baselines3", "sb3_pushgrasp.policies.q_network",
-                                   "sb3_pushgrasp.policies.backbones", "sb3_pushgrasp.buffers"])
-def test_policy_alias_whatever_the_import_order(first):
-    imports = [f"import {first}", "import sb3_pushgrasp", "from stable_baselines3 import DQN"]
-    result = run_python("\n".join([*imports, "print(DQN.policy_aliases['PushGraspPolicy'].__name__)"]))
+@pytest.mark.parametrize("module", ["sb3_pushgrasp", "sb3_pushgrasp.policies.q_network", "sb3_pushgrasp.policies.policy",
+                                    "sb3_pushgrasp.dqn", "sb3_pushgrasp.buffers"])
+def test_importing_the_package_leaves_sb3s_tables_alone_and_pushgrasp_dqn_knows_its_policy(module):
+    """No registration by side effect: SB3's DQN keeps its own aliases, PushGraspDQN declares its own."""
+    result = run_python(f"""
+        import {module}
+        from stable_baselines3 import DQN
+        from sb3_pushgrasp import PushGraspDQN
+        print(sorted(DQN.policy_aliases), PushGraspDQN.policy_aliases['PushGraspPolicy'].__name__)
+    """)
+    assert result.stdout.strip() == "['CnnPolicy', 'MlpPolicy', 'MultiInputPolicy'] PushGraspPolicy", result.stderr[-2000:]
+
+
+def test_rl_zoo_route_sb3_first_then_the_package_gives_plain_dqn_the_alias():
+    """RL-Zoo's train imports SB3, then ``--gym-packages sb3_pushgrasp``, then builds DQN("PushGraspPolicy")."""
+    result = run_python("""
+        from stable_baselines3 import DQN
+        import sb3_pushgrasp
+        print(DQN.policy_aliases['PushGraspPolicy'].__name__)
+    """)
     assert result.stdout.strip() == "PushGraspPolicy", result.stderr[-2000:]
+
+
+def test_gym_make_with_the_module_prefix_needs_no_import():
+    result = run_python(f"""
+        import gymnasium as gym
+        env = gym.make("sb3_pushgrasp:GraspOnly-v0", **{TINY!r})
+        print(env.unwrapped.codec.primitives)
+        env.close()
+    """)
+    assert result.stdout.strip().endswith("('grasp',)"), result.stderr[-2000:]
 
 
 def test_pybullet_start_up_noise_is_suppressed():

@@ -9,7 +9,6 @@ from gymnasium import spaces
 from stable_baselines3 import DQN
 from stable_baselines3.common.logger import configure
 
-import sb3_pushgrasp  # noqa: F401  (registers the policy alias)
 from fake_env import BlockGraspEnv
 from sb3_pushgrasp import PushGraspDQN, PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
@@ -103,8 +102,8 @@ def test_only_executed_maps_receive_gradient():
 @pytest.mark.parametrize("algorithm", [PushGraspDQN, DQN])
 def test_save_load_round_trip(tmp_path, algorithm):
     env = BlockGraspEnv(SIZE, ROTATIONS)
-    model = algorithm("PushGraspPolicy", env, policy_kwargs=TINY_POLICY, learning_starts=5, batch_size=2,
-                      buffer_size=50, seed=1)
+    model = algorithm(PushGraspPolicy, env, policy_kwargs=TINY_POLICY, learning_starts=5, batch_size=2,
+                      buffer_size=50, seed=1)  # SB3's way for a custom policy: the class
     model.learn(12)
     path = tmp_path / "model.zip"
     model.save(path)

@@ -6,7 +6,6 @@ import gymnasium as gym
 import pytest
 from stable_baselines3 import DQN
 
-import sb3_pushgrasp  # noqa: F401
 from sb3_pushgrasp import PushGraspDQN, PushGraspPolicy
 from sb3_pushgrasp.profiles import PROFILES
 
@@ -17,7 +16,7 @@ POLICY_KWARGS = dict(num_rotations=4, backbone="small", input_zoom=2, rotation_c
 @pytest.mark.parametrize("algorithm", [PushGraspDQN, DQN])
 def test_learns_a_few_steps_on_the_env_and_round_trips(tmp_path, algorithm):
     env = gym.make("PushGrasp-v0", **ENV_KWARGS)
-    model = algorithm("PushGraspPolicy", env, policy_kwargs=POLICY_KWARGS, learning_starts=4, batch_size=2,
+    model = algorithm(PushGraspPolicy, env, policy_kwargs=POLICY_KWARGS, learning_starts=4, batch_size=2,
                       buffer_size=20, seed=0)
     model.learn(8)
     assert model.num_timesteps == 8 and model._n_updates > 0

@@ -368,9 +368,10 @@ def test_rl_zoo_dqn_sampler_net_arch_is_rejected_clearly():
     from stable_baselines3 import DQN
 
     from fake_env import BlockGraspEnv
+    from sb3_pushgrasp import PushGraspPolicy
 
     with pytest.raises(ValueError, match=r"no MLP head for net_arch.*sb3-pushgrasp zoo"):
-        DQN("PushGraspPolicy", BlockGraspEnv(16, 4), policy_kwargs={"net_arch": [64, 64]})
+        DQN(PushGraspPolicy, BlockGraspEnv(16, 4), policy_kwargs={"net_arch": [64, 64]})
 
 
 # -- bad input ------------------------------------------------------------------------------------

@@ -64,7 +64,6 @@ def resolve_profile(profile: str, device: str = "auto") -> str:
 def make_env(env_id: str, env_kwargs: dict[str, Any], log_dir: str | None = None, seed: int | None = None,
              append_monitor: bool = False) -> gym.Env:
     """``gym.make`` an env id (registered on importing sb3_pushgrasp) with a Monitor; clear error for unknown ids."""
-    import sb3_pushgrasp  # noqa: F401
     from stable_baselines3.common.monitor import Monitor
 
     if env_id not in gym.registry:

@@ -85,9 +85,11 @@ def register_with_zoo(env_id: str | None = None) -> None:
         from rl_zoo3 import exp_manager, hyperparams_opt, utils
     except ImportError as error:
         raise ValueError(f"zoo needs RL-Zoo and what it imports ({error}): pip install 'sb3-pushgrasp[zoo]'") from None
-    import sb3_pushgrasp  # noqa: F401  (env ids and the policy alias)
     from sb3_pushgrasp.dqn import PushGraspDQN
     from sb3_pushgrasp.envs.registration import ENV_IDS
+    from sb3_pushgrasp.policies.policy import add_sb3_dqn_alias
+
+    add_sb3_dqn_alias()  # --algo dqn: RL-Zoo builds DQN("PushGraspPolicy", ...) from the config
 
     utils.ALGOS[ALGO_NAME] = PushGraspDQN
     hyperparams_opt.HYPERPARAMS_SAMPLER[ALGO_NAME] = sample_pushgrasp_params

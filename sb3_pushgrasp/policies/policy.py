@@ -13,7 +13,7 @@ from stable_baselines3.dqn.policies import DQNPolicy
 
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork, check_spaces, precision_choice
 
-__all__ = ["PAPER_OPTIMIZER_KWARGS", "PushGraspPolicy"]
+__all__ = ["PAPER_OPTIMIZER_KWARGS", "PushGraspPolicy", "add_sb3_dqn_alias"]
 
 # The paper's optimiser: SGD, momentum 0.9, weight decay 2e-5 (lr 1e-4 comes from the algorithm).
 PAPER_OPTIMIZER_KWARGS = {"momentum": 0.9, "weight_decay": 2e-5}
@@ -92,4 +92,10 @@ class PushGraspPolicy(DQNPolicy):
         return data
 
 
-DQN.policy_aliases["PushGraspPolicy"] = PushGraspPolicy  # DQN("PushGraspPolicy", env) works too
+
+def add_sb3_dqn_alias() -> None:
+    """Let SB3's own ``DQN("PushGraspPolicy", env)`` find this policy (``PushGraspDQN`` declares the
+    alias on its class and needs nothing). The one place that touches SB3's global table
+    (docs/design.md §7): RL-Zoo's ``--algo dqn --gym-packages sb3_pushgrasp`` builds
+    ``DQN("PushGraspPolicy", ...)`` from a config after importing SB3 and then our package."""
+    DQN.policy_aliases["PushGraspPolicy"] = PushGraspPolicy

@@ -259,8 +259,3 @@ class PushGraspQNetwork(QNetwork):
                     input_zoom=self.input_zoom, rotation_chunk=self.rotation_chunk, precision=self.precision,
                     channels_last=self.channels_last)  # resolved, so a loaded network runs the same way
         return data
-
-
-# Importing this module alone loads SB3; the policy module then adds SB3's "PushGraspPolicy" alias
-# (the package's import hook leaves that to it while this module is mid-import).
-import sb3_pushgrasp.policies.policy  # noqa: E402, F401
