@@ -2,6 +2,6 @@
 
 import sys
 
-from sb3_pushgrasp.experiments.cli import main
+from sb3_pushgrasp.cli import main
 
 sys.exit(main())

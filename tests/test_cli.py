@@ -8,7 +8,7 @@ import sys
 import cv2
 import pytest
 
-from sb3_pushgrasp.experiments.cli import main
+from sb3_pushgrasp.cli import main
 
 
 @pytest.mark.parametrize(("rig", "cameras"), [("dual", 2), ("single", 1)])
@@ -42,7 +42,7 @@ def test_readme_command_reference_is_the_parser():
     ``--help`` gives them. Regenerate it with ``markdown_commands()`` when the parser changes."""
     from pathlib import Path
 
-    from sb3_pushgrasp.experiments.cli import build_parser, markdown_commands
+    from sb3_pushgrasp.cli import build_parser, markdown_commands
 
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
     block = readme.split("<!-- commands:start -->\n", 1)[1].split("<!-- commands:end -->", 1)[0]
@@ -55,7 +55,7 @@ def test_readme_command_reference_is_the_parser():
 
 
 def test_every_command_prints_its_help(capsys):
-    from sb3_pushgrasp.experiments.cli import DESCRIPTIONS
+    from sb3_pushgrasp.cli import DESCRIPTIONS
 
     for name in [n for n in DESCRIPTIONS if n != "zoo"]:  # zoo hands --help to RL-Zoo
         with pytest.raises(SystemExit) as stopped:

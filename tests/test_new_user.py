@@ -130,7 +130,7 @@ def test_scene_file_with_nothing_placeable_is_an_error(tmp_path):
 def test_help_and_usage_errors_load_neither_torch_nor_pybullet():
     result = run_python("""
         import sys
-        from sb3_pushgrasp.experiments.cli import main
+        from sb3_pushgrasp.cli import main
         for argv in (["--help"], ["train", "--bogus"], ["evaluate", "--episodes", "x"]):
             try:
                 main(argv)

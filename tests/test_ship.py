@@ -10,7 +10,7 @@ import shutil
 
 import pytest
 
-from sb3_pushgrasp.experiments.cli import main
+from sb3_pushgrasp.cli import main
 from sb3_pushgrasp.experiments.evaluate import env_settings
 from sb3_pushgrasp.experiments.ship import choose_run
 from test_toolkit import tiny_config

@@ -34,7 +34,7 @@ def test_evaluate_and_visualize_default_to_the_shipped_model(tmp_path):
 
     import cv2
 
-    from sb3_pushgrasp.experiments.cli import main
+    from sb3_pushgrasp.cli import main
 
     assert main(["evaluate", "--episodes", "1", "--output", str(tmp_path / "e.json")]) == 0
     assert json.loads((tmp_path / "e.json").read_text())["model"] == shipped_model()

@@ -8,7 +8,7 @@ import os
 
 import yaml
 
-from sb3_pushgrasp.experiments.cli import main
+from sb3_pushgrasp.cli import main
 from sb3_pushgrasp.experiments.sweep import episodes_per_scene, finished_evaluation
 from sb3_pushgrasp.sim.scenes import CHALLENGING, challenging_suite
 from test_toolkit import TINY_ENTRY, read_csv

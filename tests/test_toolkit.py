@@ -18,7 +18,7 @@ from fake_env import BlockGraspEnv
 from sb3_pushgrasp import PushGraspDQN
 from sb3_pushgrasp.callbacks import CSV_COLUMNS, GraspMetricsCallback
 from sb3_pushgrasp.experiments.actions_table import action_blocks
-from sb3_pushgrasp.experiments.cli import main
+from sb3_pushgrasp.cli import main
 from sb3_pushgrasp.experiments.config import load_config, parse_kwargs
 
 TINY_ENTRY = {

@@ -15,13 +15,14 @@ import numpy as np
 from gymnasium import spaces
 
 from sb3_pushgrasp.actions import ActionCodec, DecodedAction
-from sb3_pushgrasp.sim.cameras import CameraConfig, capture
+from sb3_pushgrasp.sim.cameras import CameraConfig
+from sb3_pushgrasp.sim.catalogue import resolve_object_set
 from sb3_pushgrasp.sim.contact import ContactModel
-from sb3_pushgrasp.sim.objects import resolve_object_set
-from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z, grasp, push
-from sb3_pushgrasp.sim.scenes import SceneSpec, generate_scene, remove_objects_outside
+from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z
+from sb3_pushgrasp.sim.scene_families import generate_scene
+from sb3_pushgrasp.sim.scene_spec import SceneSpec
 from sb3_pushgrasp.sim.simulator import display_problem
-from sb3_pushgrasp.sim.tabletop import Tabletop
+from sb3_pushgrasp.sim.tabletop import ActionOutcome, Tabletop
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, Heightmap, WorkspaceBounds
 
 __all__ = ["PushGraspEnv", "change_threshold_pixels"]
@@ -52,9 +53,10 @@ class PushGraspEnv(gym.Env):
     :param primitives: ``("push", "grasp")`` or ``("grasp",)``.
     :param cameras: ``"dual"``, ``"single"`` or a list of :class:`CameraConfig`.
     :param camera_image_size: ``(width, height)`` of each camera of a named rig.
-    :param scenario: what :func:`~sb3_pushgrasp.sim.scenes.generate_scene` takes: a name of
-        :data:`~sb3_pushgrasp.sim.scenes.SCENARIOS`, a mix like ``"3U+3K"``, ``"challenging"`` (a
-        jittered file of the shipped suite per episode) or a scene file.
+    :param scenario: a scene family of the one registry,
+        :data:`~sb3_pushgrasp.sim.scene_families.SCENE_FAMILIES` (``"random"``, ``"gathering"``,
+        ``"covering"``, ``"packed"``, ``"challenging"``: a jittered file of the shipped suite per
+        episode), a mix like ``"3U+3K"`` or a scene file (:func:`~sb3_pushgrasp.sim.scene_families.scene_family`).
     :param num_objects: objects placed per episode for the generated scenarios.
     :param object_set: shape names or object files to draw from, or one string: a shape, a file or a
         named set (``"known"``, ``"novel"``, ``"all"``); default: the known shapes.
@@ -155,9 +157,8 @@ class PushGraspEnv(gym.Env):
         decoded = self.codec.decode(action)  # ValueError before anything changes
         before = self._heightmap
         position = self.target_position(decoded)
-        executed, success, grasped = self._execute(decoded, position)
-        self.world.sim.settle(max_steps=240)
-        out_now = len(remove_objects_outside(self.world.sim, self.world.bounds))
+        outcome = self._execute(decoded, position)
+        success, out_now = outcome.grasp_success, len(outcome.objects_out)
         self._out += out_now
         self._grasped += int(bool(success))
         self._heightmap = self.world.observe()[0]
@@ -170,9 +171,9 @@ class PushGraspEnv(gym.Env):
             "rotation": decoded.rotation,
             "pixel": (decoded.row, decoded.col),
             "position": position,
-            "executed": executed,
+            "executed": outcome.executed,
             "grasp_success": success,
-            "grasped_shape": self._shape_of(grasped),
+            "grasped_shape": self._shape_of(outcome.grasped_object),
             "change_ratio": ratio,
             "changed_pixels": changed,
             "objects_out_step": out_now,
@@ -194,7 +195,7 @@ class PushGraspEnv(gym.Env):
         # From the -y side: +x to the right and the robot on the left, as in the top-down pictures.
         view = CameraConfig(position=(cx - 0.12, cy - 0.62, 0.55), target=(cx - 0.12, cy + 0.02, 0.04), fov_deg=55.0,
                             image_size=RENDER_SIZE, name="render")
-        return capture(self.world.sim, view).rgb
+        return self.world.snapshot(view)
 
     def close(self) -> None:
         """Disconnect the simulator; safe to call twice. ``reset``, ``step`` and ``render`` then raise."""
@@ -243,15 +244,9 @@ class PushGraspEnv(gym.Env):
         z = min(z, self.world.bounds.z[1] - 0.05)
         return float(x), float(y), self.world.bounds.z[0] + z
 
-    def _execute(self, action: DecodedAction, position: tuple[float, float, float]) -> tuple[bool, bool | None, str | None]:
-        """Run the primitive: ``(executed, grasp_success or None for pushes, grasped object name)``."""
-        angle = self.codec.angle(action.rotation)
-        world = self.world
-        if action.primitive == "grasp":
-            grasped = grasp(world.robot, *position, angle, world.bounds, contact=world.contact)
-            return grasped.executed, grasped.success, grasped.object_name
-        pushed = push(world.robot, *position, angle, self.push_distance, world.bounds, contact=world.contact)
-        return pushed.executed, None, None
+    def _execute(self, action: DecodedAction, position: tuple[float, float, float]) -> ActionOutcome:
+        """Run the primitive on the table; it settles and removes what left the workspace."""
+        return self.world.execute(action.primitive, *position, self.codec.angle(action.rotation), self.push_distance)
 
     @staticmethod
     def _change(before: np.ndarray, after: np.ndarray) -> tuple[int, float]:
@@ -267,7 +262,7 @@ class PushGraspEnv(gym.Env):
     def _counts(self) -> dict[str, int]:
         return {
             "num_objects": self._placed,
-            "objects_remaining": len(self.world.sim.object_names),
+            "objects_remaining": len(self.world.object_names),
             "objects_grasped": self._grasped,
             "objects_out": self._out,
         }

@@ -24,9 +24,7 @@ from __future__ import annotations
 
 import copy
 import os
-import pickle
 import random
-import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,22 +35,16 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-__all__ = [
-    "ResumeState",
-    "RunCheckpoints",
-    "TrainingStopped",
-    "count_lines",
-    "latest_checkpoint",
-    "prune_replay_buffers",
-    "restore_run",
-    "save_checkpoint",
-    "truncate_lines",
-]
+from sb3_pushgrasp.experiments.checkpoint_files import (
+    ResumeState,
+    buffer_path,
+    count_lines,
+    prune_replay_buffers,
+    write_state,
+)
 
-CHECKPOINT_PATTERN = re.compile(r"^model_(\d+)_steps\.zip$")
-BUFFER_PATTERN = re.compile(r"^model_replay_buffer_(\d+)_steps\.pkl$")
-STATE_VERSION = 1
-
+__all__ = ["ResumableEnv", "RunCheckpoints", "TrainingStopped", "capture_rng", "restore_rng", "restore_run",
+           "save_checkpoint"]
 
 class TrainingStopped(Exception):
     """Raised between two actions once a stop was asked for and the checkpoint is saved."""
@@ -60,70 +52,6 @@ class TrainingStopped(Exception):
     def __init__(self, steps: int, path: Path) -> None:
         super().__init__(f"stopped at step {steps}: saved {path}")
         self.steps, self.path = steps, path
-
-
-@dataclass
-class ResumeState:
-    """What a checkpoint needs beyond SB3's model and replay buffer (module docstring)."""
-
-    steps: int
-    rng: dict[str, Any]
-    metrics: dict[str, Any] | None
-    monitor_lines: int
-    episodes: list[dict[str, Any]]  # per env: {"start_state": ..., "actions": [int, ...]}
-    version: int = STATE_VERSION
-
-
-# -- files ------------------------------------------------------------------------------------------
-def buffer_path(checkpoint: Path, steps: int) -> Path:
-    """The replay buffer beside ``model_<steps>_steps.zip`` (named as SB3's ``CheckpointCallback`` names it)."""
-    return checkpoint.with_name(f"model_replay_buffer_{steps}_steps.pkl")
-
-
-def state_path(checkpoint: Path, steps: int) -> Path:
-    return checkpoint.with_name(f"state_{steps}_steps.pkl")
-
-
-def latest_checkpoint(log_dir: str) -> tuple[int, Path] | None:
-    """``(steps, path)`` of the newest ``checkpoints/model_<steps>_steps.zip``, or None."""
-    folder = Path(log_dir) / "checkpoints"
-    found = [(int(m.group(1)), p) for p in folder.glob("model_*_steps.zip") if (m := CHECKPOINT_PATTERN.match(p.name))]
-    return max(found) if found else None
-
-
-def check_keep_buffers(keep: int) -> None:
-    if keep < 0:
-        raise ValueError(f"keep_buffers must be >= 0 (0 keeps all), got {keep}")
-
-
-def prune_replay_buffers(checkpoint_dir: str | os.PathLike, keep: int) -> list[Path]:
-    """Delete all but the newest ``keep`` checkpointed replay buffers (``keep`` 0 deletes none); returns the deleted."""
-    check_keep_buffers(keep)
-    found = sorted((int(m.group(1)), p) for p in Path(checkpoint_dir).glob("model_replay_buffer_*_steps.pkl")
-                   if (m := BUFFER_PATTERN.match(p.name)))
-    doomed = [path for _, path in found[:-keep]] if keep else []
-    for path in doomed:
-        path.unlink()
-    return doomed
-
-
-def truncate_lines(path: str, keep: int) -> None:
-    """Cut a text file back to its first ``keep`` lines (``monitor.csv`` back to a checkpoint)."""
-    if not os.path.exists(path):
-        return
-    with open(path, encoding="utf-8") as handle:
-        lines = handle.readlines()
-    if len(lines) > keep:
-        with open(path, "w", encoding="utf-8") as handle:
-            handle.writelines(lines[:keep])
-
-
-def count_lines(path: str) -> int:
-    """Lines in a text file (0 where it does not exist)."""
-    if not os.path.exists(path):
-        return 0
-    with open(path, encoding="utf-8") as handle:
-        return sum(1 for _ in handle)
 
 
 # -- random state -------------------------------------------------------------------------------
@@ -199,8 +127,7 @@ def save_checkpoint(model: Any, log_dir: str, keep_buffers: int, state: ResumeSt
     model.save(path)
     model.save_replay_buffer(buffer_path(path, steps))
     if state is not None:
-        with open(state_path(path, steps), "wb") as handle:
-            pickle.dump(state, handle)
+        write_state(path, state)
     prune_replay_buffers(path.parent, keep_buffers)
     return path
 
@@ -286,21 +213,6 @@ class RunCheckpoints(BaseCallback):
 
 
 # -- resuming ---------------------------------------------------------------------------------------
-def read_state(checkpoint: Path, steps: int) -> ResumeState | None:
-    """The resume state saved with a checkpoint, or None for a checkpoint made before they existed."""
-    path = state_path(checkpoint, steps)
-    if not path.exists():
-        return None
-    try:
-        with open(path, "rb") as handle:
-            state = pickle.load(handle)
-    except Exception as error:
-        raise ValueError(f"resume state {str(path)!r} could not be read: {error}") from None
-    if not isinstance(state, ResumeState) or state.version != STATE_VERSION:
-        raise ValueError(f"resume state {str(path)!r} is not a version-{STATE_VERSION} ResumeState")
-    return state
-
-
 def replay_episode(env: Any, start_state: dict[str, Any] | None, actions: list[int]) -> dict[str, np.ndarray]:
     """Rebuild an episode: its scene from ``start_state``, then ``actions``; the last observation."""
     if start_state is not None:

@@ -166,13 +166,11 @@ def env_settings(model_path: str, env_id: str | None, scenario: str | None,
 
 
 def _scene_files(scenario: str | None) -> list[str]:
-    """The scene files an evaluation plays one by one: the whole suite for ``"challenging"``, one
-    file for a file path, none for a generated scenario."""
-    from sb3_pushgrasp.sim.scenes import CHALLENGING, challenging_suite
+    """The scene files an evaluation plays one by one (its family's, from the registry: the whole
+    suite for ``"challenging"``, one file for a file path), none for a drawn family."""
+    from sb3_pushgrasp.sim.scene_families import scene_family
 
-    if scenario == CHALLENGING:
-        return challenging_suite()
-    return [scenario] if scenario is not None and os.path.isfile(scenario) else []
+    return [] if scenario is None else scene_family(scenario).files()
 
 
 def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = None, episodes: int = 30, seed: int = 0,
@@ -187,7 +185,7 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
     :param progress: print a line per episode.
     """
     from sb3_pushgrasp.experiments.train import make_env
-    from sb3_pushgrasp.sim.scenes import CHALLENGING, read_scene_file
+    from sb3_pushgrasp.sim.scene_files import read_scene_file
 
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
@@ -211,7 +209,7 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
         env.close()
     result = {"model": os.path.abspath(model_path), "env_id": env_id, "env_kwargs": kwargs, "seed": seed,
               "scenario": scenario, **summarize(stats), "per_episode": [asdict(s) for s in stats]}
-    if scenario == CHALLENGING:
+    if len(files) > 1:
         result["per_file"] = per_file
     output = output or DEFAULT_OUTPUT
     with open(output, "w", encoding="utf-8") as handle:

@@ -65,7 +65,7 @@ def play_greedy(model: Any, env: Any, seed: int, max_actions: int, steps_per_vie
         views, color = [env.render()], base.heightmap.color
         action, _ = model.predict(obs, deterministic=True)
         decoded = base.codec.decode(int(action))
-        with base.world.sim.watching(partial(_append_view, views, env), steps_per_view):
+        with base.world.watching(partial(_append_view, views, env), steps_per_view):
             obs, _, terminated, truncated, info = env.step(int(action))
         angle = base.codec.angle(decoded.rotation)
         caption = (f"action {step}: {decoded.primitive} at (row {decoded.row}, col {decoded.col}), "

@@ -87,11 +87,10 @@ def _kept(summary: dict[str, Any]) -> dict[str, Any]:
 def episodes_per_scene(scenario: str, episodes: int) -> int:
     """Episodes per scene file so that a family gets at least ``episodes`` in all: the challenging
     suite plays each of its files this many times (12 files, 50 episodes: 5 each, 60 in all)."""
-    from sb3_pushgrasp.sim.scenes import CHALLENGING, challenging_suite
+    from sb3_pushgrasp.sim.scene_families import scene_family
 
-    if scenario != CHALLENGING:
-        return episodes
-    return max(1, -(-episodes // len(challenging_suite())))
+    files = scene_family(scenario).files()
+    return max(1, -(-episodes // len(files))) if files else episodes
 
 
 def finished_evaluation(output: str, model_path: str, seed: int, episodes: int) -> dict[str, Any] | None:

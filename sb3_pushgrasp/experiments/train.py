@@ -22,18 +22,16 @@ from typing import Any
 
 import gymnasium as gym
 
-from sb3_pushgrasp.experiments.checkpoints import (
+from sb3_pushgrasp.experiments.checkpoint_files import (
     ResumeState,
-    RunCheckpoints,
-    TrainingStopped,
     buffer_path,
     check_keep_buffers,
     latest_checkpoint,
     prune_replay_buffers,
     read_state,
-    restore_run,
     truncate_lines,
 )
+from sb3_pushgrasp.experiments.checkpoints import RunCheckpoints, TrainingStopped, restore_run
 from sb3_pushgrasp.experiments.config import TrainConfig, default_config_path, import_callback, load_config
 
 __all__ = ["TrainResult", "latest_checkpoint", "make_env", "prune_replay_buffers", "resolve_profile", "train"]

@@ -6,7 +6,7 @@ import contextlib
 import os
 import socket
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -173,6 +173,37 @@ class Simulator:
             lows.append(low)
             highs.append(high)
         return np.min(lows, axis=0), np.max(highs, axis=0)
+
+    def set_pose(self, name: str, position: Sequence[float], orientation: Sequence[float]) -> None:
+        """Put a body's base at world ``position`` (metres) with quaternion ``orientation`` (xyzw)."""
+        self.client.resetBasePositionAndOrientation(self.body(name), list(position), list(orientation))
+
+    def yaw_quaternion(self, yaw: float) -> np.ndarray:
+        """Quaternion (xyzw, shape (4,)) of a turn of ``yaw`` radians about world z."""
+        return np.array(self.client.getQuaternionFromEuler([0.0, 0.0, yaw]))
+
+    def highest_hit(self, starts: Sequence[Sequence[float]], ends: Sequence[Sequence[float]], ignore: int,
+                    floor: float = 0.0) -> float:
+        """Highest z (metres) where the rays ``starts[k] -> ends[k]`` first hit a body other than
+        ``ignore``; ``floor`` where none does."""
+        top = floor
+        for hit in self.client.rayTestBatch(list(starts), list(ends)):
+            if hit[0] >= 0 and hit[0] != ignore:
+                top = max(top, hit[3][2])
+        return top
+
+    # -- visuals --------------------------------------------------------------------------------
+    def add_visual_quad(self, corners: Sequence[Sequence[float]], rgba: Sequence[float]) -> int:
+        """A visual-only flat quad (no collision, no mass) with world corners in counter-clockwise
+        order seen from above; its body id."""
+        client = self.client
+        visual = client.createVisualShape(client.GEOM_MESH, vertices=[list(c) for c in corners], indices=[0, 1, 2, 0, 2, 3],
+                                          normals=[[0.0, 0.0, 1.0]] * 4, rgbaColor=list(rgba))
+        return client.createMultiBody(0, -1, visual)
+
+    def set_color(self, body: int, rgba: Sequence[float]) -> None:
+        """Recolour a body's base visual (alpha 0 hides it from every camera)."""
+        self.client.changeVisualShape(body, -1, rgbaColor=list(rgba))
 
     # -- stepping -------------------------------------------------------------------------------
     def before_every_step(self, hook: Callable[[], None]) -> None:

@@ -3,21 +3,46 @@
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
-from sb3_pushgrasp.sim.cameras import CameraConfig, CameraImage, capture_heightmap, make_rig
+from sb3_pushgrasp.sim.cameras import CameraConfig, CameraImage, capture, capture_heightmap, make_rig
 from sb3_pushgrasp.sim.contact import ContactModel
 from sb3_pushgrasp.sim.objects import create_object
 from sb3_pushgrasp.sim.panda import Panda
-from sb3_pushgrasp.sim.scenes import SceneBuild, SceneSpec, place_scene
+from sb3_pushgrasp.sim.placement import place_scene, remove_objects_outside
+from sb3_pushgrasp.sim.primitives import grasp, push
+from sb3_pushgrasp.sim.scene_spec import SceneBuild, SceneSpec
 from sb3_pushgrasp.sim.simulator import TABLE_COLOR, Simulator
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, Heightmap, HeightmapGrid, WorkspaceBounds
 
-__all__ = ["Tabletop"]
+__all__ = ["PRIMITIVES", "ActionOutcome", "Tabletop"]
 
 PATCH_MARGIN = 0.02  # metres of table drawn around the workspace for the cameras
+PRIMITIVES = ("push", "grasp")
+SETTLE_STEPS = 240  # physics budget for the scene to come to rest after an action
+
+
+@dataclass(frozen=True)
+class ActionOutcome:
+    """What one primitive did to the table (docs/design.md §10).
+
+    :param executed: the motion was carried out (False: out of reach or blocked before it began).
+    :param grasp_success: for a grasp, whether an object was held after the lift (it is then
+        removed); None for a push.
+    :param grasped_object: the simulator name of the object grasped, or None.
+    :param objects_out: names of the objects that left the workspace during the action and its
+        settling (removed from the table).
+    :param reason: why a primitive failed or stopped short ("" where it did what it set out to).
+    """
+
+    executed: bool
+    grasp_success: bool | None
+    grasped_object: str | None
+    objects_out: tuple[str, ...]
+    reason: str = ""
 
 
 class Tabletop:
@@ -66,11 +91,41 @@ class Tabletop:
     def add_object(self, name: str, shape: str, x: float, y: float, yaw: float = 0.0) -> int:
         """Put a catalogue shape or object file on the table at world ``(x, y)`` (metres), turned
         ``yaw`` radians about z, with this world's contact model, and let it settle; its body id."""
-        orientation = np.array(self.sim.client.getQuaternionFromEuler([0.0, 0.0, yaw]))
+        orientation = self.sim.yaw_quaternion(yaw)
         body = create_object(self.sim.client, shape, np.array([x, y, 0.0005]), orientation, contact=self.contact)
         self.sim.add_body(name, body, is_object=True)
         self.sim.settle(max_steps=240)
         return body
+
+    def execute(self, primitive: str, x: float, y: float, z: float, angle: float,
+                push_distance: float = 0.05) -> ActionOutcome:
+        """Run one primitive at world ``(x, y, z)`` (metres), let the table settle, remove what left
+        the workspace. ``angle`` (radians, counter-clockwise from +x) is the fingers' closing
+        direction for a grasp and the stroke direction for a push of ``push_distance`` metres."""
+        if primitive == "grasp":
+            grasped = grasp(self.robot, x, y, z, angle, self.bounds, contact=self.contact)
+            success, name, executed, reason = grasped.success, grasped.object_name, grasped.executed, grasped.reason
+        elif primitive == "push":
+            pushed = push(self.robot, x, y, z, angle, push_distance, self.bounds, contact=self.contact)
+            success, name, executed, reason = None, None, pushed.executed, pushed.reason
+        else:
+            raise ValueError(f"unknown primitive {primitive!r}; allowed: {', '.join(PRIMITIVES)}")
+        self.sim.settle(max_steps=SETTLE_STEPS)
+        out = tuple(remove_objects_outside(self.sim, self.bounds))
+        return ActionOutcome(executed, success, name, out, reason)
+
+    @property
+    def object_names(self) -> list[str]:
+        """Names of the objects on the table, in placement order."""
+        return self.sim.object_names
+
+    def snapshot(self, camera: CameraConfig) -> np.ndarray:
+        """RGB ``(H, W, 3)`` uint8 of the whole table and the arm from ``camera`` (a picture for people)."""
+        return capture(self.sim, camera).rgb
+
+    def watching(self, watcher: Callable[[], None], every: int) -> contextlib.AbstractContextManager[None]:
+        """Call ``watcher()`` every ``every`` physics steps inside the block (frames of a video)."""
+        return self.sim.watching(watcher, every)
 
     def _new_robot_and_patch(self) -> None:
         self.robot = Panda(self.sim, finger_force=self.contact.grip_force, visuals=self.arm_visuals)
@@ -79,23 +134,21 @@ class Tabletop:
     def _add_workspace_patch(self) -> int:
         """A visual-only copy of the table top under the workspace (and :data:`PATCH_MARGIN`), hidden
         until :meth:`observe` draws it in place of the whole table; its body id."""
-        client, (x0, x1), (y0, y1) = self.sim.client, self.bounds.x, self.bounds.y
+        (x0, x1), (y0, y1) = self.bounds.x, self.bounds.y
         x0, y0, x1, y1 = x0 - PATCH_MARGIN, y0 - PATCH_MARGIN, x1 + PATCH_MARGIN, y1 + PATCH_MARGIN
         corners = [[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]]
-        visual = client.createVisualShape(client.GEOM_MESH, vertices=corners, indices=[0, 1, 2, 0, 2, 3],
-                                          normals=[[0.0, 0.0, 1.0]] * 4, rgbaColor=(*TABLE_COLOR[:3], 0.0))
-        return client.createMultiBody(0, -1, visual)
+        return self.sim.add_visual_quad(corners, (*TABLE_COLOR[:3], 0.0))
 
     @contextlib.contextmanager
     def _table_only_under_workspace(self) -> Iterator[None]:
-        client, table = self.sim.client, self.sim.body(self.sim.TABLE_NAME)
-        client.changeVisualShape(table, -1, rgbaColor=(*TABLE_COLOR[:3], 0.0))
-        client.changeVisualShape(self._patch, -1, rgbaColor=TABLE_COLOR)
+        sim, table, hidden = self.sim, self.sim.body(self.sim.TABLE_NAME), (*TABLE_COLOR[:3], 0.0)
+        sim.set_color(table, hidden)
+        sim.set_color(self._patch, TABLE_COLOR)
         try:
             yield
         finally:
-            client.changeVisualShape(self._patch, -1, rgbaColor=(*TABLE_COLOR[:3], 0.0))
-            client.changeVisualShape(table, -1, rgbaColor=TABLE_COLOR)
+            sim.set_color(self._patch, hidden)
+            sim.set_color(table, TABLE_COLOR)
 
     def observe(self, rng: np.random.Generator | None = None, hide_robot: bool = True,
                 whole_table: bool = False) -> tuple[Heightmap, list[CameraImage]]:

@@ -1,179 +1,17 @@
-"""The ``sb3-pushgrasp`` command line (also ``python -m sb3_pushgrasp``)."""
+"""The parser of ``sb3-pushgrasp``: every command, its description and options."""
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
-from collections.abc import Sequence
 from typing import Any
 
-import numpy as np
+from sb3_pushgrasp.cli import commands as handlers
+from sb3_pushgrasp.sim.scene_families import scenario_help
 
-__all__ = ["main"]
+__all__ = ["DESCRIPTIONS", "PAPER_METHODS", "build_parser"]
 
-
-class UsageError(Exception):
-    """A bad argument: printed as one line, exit status 2."""
-
-
-def _scene(args: argparse.Namespace) -> int:
-    import cv2
-
-    from sb3_pushgrasp.experiments.pictures import scene_picture
-    from sb3_pushgrasp.profiles import get_profile
-    from sb3_pushgrasp.sim.scenes import generate_scene
-    from sb3_pushgrasp.sim.tabletop import Tabletop
-
-    folder = os.path.dirname(os.path.abspath(args.out))
-    if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-        raise UsageError(f"cannot write {args.out!r}: folder {folder!r} does not exist or is not writable")
-    from sb3_pushgrasp.experiments.train import resolve_profile
-
-    profile = get_profile(resolve_profile(args.profile))
-    rng = np.random.default_rng(args.seed)
-    spec = generate_scene(args.scenario, rng, num_objects=args.num_objects)
-    with Tabletop(args.rig, profile.heightmap_size, profile.camera_image_size) as table:
-        kept = table.load_scene(spec)
-        heightmap, images = table.observe(whole_table=True)
-        picture = scene_picture(images, heightmap, table.bounds)
-    if not cv2.imwrite(args.out, picture[..., ::-1]):
-        raise UsageError(f"cannot write {args.out!r}: OpenCV could not encode a PNG there")
-    seen = float(heightmap.seen.mean())
-    print(f"{args.scenario} scene, seed {args.seed}: {len(kept)} of {len(spec.objects)} objects in the workspace; "
-          f"{args.rig} rig ({len(images)} camera(s), {profile.camera_image_size[0]}x{profile.camera_image_size[1]}) "
-          f"-> {profile.heightmap_size}x{profile.heightmap_size} heightmap, {seen:.1%} of pixels seen; wrote {args.out}")
-    return 0
-
-
-def _train(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.train import train
-
-    result = train(args.env, args.config, args.profile, args.timesteps, args.seed, args.log_dir, args.device, args.resume,
-                   args.checkpoint_every, args.keep_buffers, progress_seconds=args.progress_seconds,
-                   checkpoint_minutes=args.checkpoint_minutes, env_process=args.env_process)
-    if result.interrupted:
-        return 130
-    print(f"trained {result.timesteps} steps; model: {result.model_path}; logs: {result.log_dir}")
-    return 0
-
-
-def _evaluate(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.evaluate import evaluate, format_suite_table, format_table
-
-    result = evaluate(_model_path(args.model), args.env, args.scenario, args.episodes, args.seed, args.output,
-                      device=args.device, progress=True)
-    if "per_file" in result:
-        print(format_suite_table(result["per_file"], result))
-    print(format_table(result))
-    print(f"wrote {result['output']}")
-    return 0
-
-
-def _generalization(args: argparse.Namespace) -> int:
-    import json
-
-    from sb3_pushgrasp.experiments.generalization import format_activity, format_generalization, generalization
-
-    activity: dict[str, dict[str, int]] = {}
-    table = generalization(_model_path(args.model), args.appearances, args.seed, progress=True, activity=activity)
-    print(format_generalization(table))
-    print()
-    print(format_activity(activity))
-    if args.output:
-        with open(args.output, "w", encoding="utf-8") as handle:
-            json.dump({**table, "activity": activity}, handle, indent=2)
-    return 0
-
-
-def _ablation(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.ablation import ablation, format_ablation
-
-    try:
-        results = ablation(args.log_dir, args.timesteps, args.profile, args.seed, args.episodes, args.config,
-                           methods=args.methods)
-    except KeyboardInterrupt:
-        print("interrupted: the checkpoint is saved; the same command resumes it", file=sys.stderr)
-        return 130
-    print(format_ablation(results))
-    print(f"wrote {os.path.join(args.log_dir, 'ablation.md')} and ablation.png")
-    return 0
-
-
-def _sweep(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.sweep import format_sweep, report, sweep
-
-    if args.report_only:
-        summary = report(args.methods, args.seeds, args.log_dir, args.episodes, args.scenarios)
-    else:
-        try:
-            summary = sweep(args.methods, args.seeds, args.log_dir, args.timesteps, args.profile, args.config,
-                            args.episodes, args.scenarios, args.cpus_per_run, args.num_cpus, args.address,
-                            args.progress_seconds)
-        except KeyboardInterrupt:
-            return 130
-    print(format_sweep(summary))
-    print(f"wrote {os.path.join(args.log_dir, 'sweep.md')}, sweep.json and sweep.png")
-    return 1 if summary["failed"] else 0
-
-
-def _ship(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.ship import format_candidates, ship
-
-    run = ship(args.run_dirs, args.output, args.env_id)
-    print(format_candidates(run))
-    print(f"shipped {run['selected_by']['source']} (seed {run['seed']}) as {args.output or 'the package model'}")
-    return 0
-
-
-def _plot(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.plot import plot_runs
-
-    print(f"wrote {plot_runs(args.log_dirs, args.output, args.window)}")
-    return 0
-
-
-def _actions(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.actions_table import format_action_blocks, plot_action_blocks
-
-    print("\n\n".join(format_action_blocks(log_dir, args.block) for log_dir in args.log_dirs))
-    if args.plot:
-        print(f"wrote {plot_action_blocks(args.log_dirs, args.plot, args.block)}")
-    return 0
-
-
-def _visualize(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.visualize import visualize
-
-    result = visualize(_model_path(args.model), args.output, args.scenario, args.seed)
-    print(f"chose {result['primitive']} at pixel {result['pixel']}, rotation {result['rotation']} "
-          f"(Q {result['q_value']:.3f}); wrote {result['output']}")
-    return 0
-
-
-def _record(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.record import record_model
-
-    result = record_model(_model_path(args.model), args.output, args.env, args.scenario, args.seed, args.max_actions,
-                          args.fps, args.strip, args.device)
-    also = f" and {args.strip}" if args.strip else ""
-    print(f"{result['summary']} in {result['actions']} actions; wrote {result['output']}{also}")
-    return 0
-
-
-def _zoo(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.zoo import run_zoo
-
-    return run_zoo(args.zoo_args[1:] if args.zoo_args[:1] == ["--"] else args.zoo_args)
-
-
-def _model_path(model: str | None) -> str:
-    if model is not None:
-        return model
-    from sb3_pushgrasp.experiments.shipped import shipped_model
-
-    return shipped_model()
-
+PROGRAM_DESCRIPTION = "The ``sb3-pushgrasp`` command line (also ``python -m sb3_pushgrasp``)."
 
 PAPER_METHODS = ("PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0")
 DESCRIPTIONS = {
@@ -224,7 +62,7 @@ DESCRIPTIONS = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="sb3-pushgrasp", description=__doc__)
+    parser = argparse.ArgumentParser(prog="sb3-pushgrasp", description=PROGRAM_DESCRIPTION)
     commands = parser.add_subparsers(dest="command", required=True)
 
     def command(name: str, summary: str, **kwargs: Any) -> argparse.ArgumentParser:
@@ -232,8 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     scene = command("scene", "build a scene and picture what the robot sees")
     scene.add_argument("--scenario", default="random",
-                       help="random, gathering, covering, packed, challenging, a mix like 3U+3K, or a scene file "
-                            "(default: random)")
+                       help=f"{scenario_help()} (default: random)")
     scene.add_argument("--rig", default="dual", choices=["dual", "single", "top"], help="camera rig (default: dual)")
     scene.add_argument("--seed", type=int, default=0, help="scene seed (default: 0)")
     scene.add_argument("--num-objects", type=int, default=10, help="objects for generated scenarios (default: 10)")
@@ -241,7 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="paper: 640x480 cameras -> 224x224 heightmap; fast: 320x240 -> 112x112; "
                             "auto: paper on CUDA, fast on CPU, as train (default: auto)")
     scene.add_argument("--out", default="scene.png", help="PNG to write (default: scene.png)")
-    scene.set_defaults(handler=_scene)
+    scene.set_defaults(handler=handlers.scene_command)
 
     train = command("train", "train PushGraspDQN (default: the paper's method, auto profile)")
     train.add_argument("--env", default="PushGrasp-v0", help="env id (default: PushGrasp-v0)")
@@ -264,7 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="seconds between progress lines (steps, rate, ETA, rolling success; default: 30)")
     train.add_argument("--keep-buffers", type=int, default=1,
                        help="checkpointed replay buffers to keep, newest first; 0 keeps all (default: 1)")
-    train.set_defaults(handler=_train)
+    train.set_defaults(handler=handlers.train_command)
 
     evaluate = command("evaluate", "greedy policy on fresh seeds: grasp success, completion, ...")
     evaluate.add_argument("--model", help="model .zip (default: the shipped model)")
@@ -275,7 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--seed", type=int, default=0, help="episode k plays seed 1,000,000 + seed + k (default: 0)")
     evaluate.add_argument("--output", help="JSON file (default: evaluation.json in the working directory)")
     evaluate.add_argument("--device", default="auto", help="torch device (default: auto)")
-    evaluate.set_defaults(handler=_evaluate)
+    evaluate.set_defaults(handler=handlers.evaluate_command)
 
     general = command("generalization", "the paper's Table I: novel shapes in 1U+5K, 3U+3K, 5U+1K")
     general.add_argument("--model", help="model .zip (default: the shipped model)")
@@ -284,7 +121,7 @@ def build_parser() -> argparse.ArgumentParser:
     general.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: 0)")
     general.add_argument("--output", help="also write the counts, and under 'activity' each group's actions, "
                          "pushes, grasps and objects lost, to this JSON file")
-    general.set_defaults(handler=_generalization)
+    general.set_defaults(handler=handlers.generalization_command)
 
     ablation = command("ablation", "the paper's Fig. 5: four methods, one budget")
     ablation.add_argument("--timesteps", type=int, help="actions per method (default: the config's)")
@@ -297,7 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help="folder of the runs, one per env id (default: runs/ablation)")
     ablation.add_argument("--methods", nargs="+", metavar="ENV_ID",
                           help="env ids to run (default: all four); finished runs in --log-dir are reused")
-    ablation.set_defaults(handler=_ablation)
+    ablation.set_defaults(handler=handlers.ablation_command)
 
     sweep = command("sweep", "methods x seeds on Ray, evaluated per scene family, IQM [95%% CI] over seeds")
     sweep.add_argument("--methods", nargs="+", metavar="ENV_ID", default=list(PAPER_METHODS),
@@ -319,32 +156,32 @@ def build_parser() -> argparse.ArgumentParser:
                        help="seconds between progress lines per run (default: 30)")
     sweep.add_argument("--report-only", action="store_true",
                        help="no training: the tables of the runs already trained and evaluated, the others listed")
-    sweep.set_defaults(handler=_sweep)
+    sweep.set_defaults(handler=handlers.sweep_command)
 
     ship = command("ship", "make the best finished run (by training-time grasp success) the package's model")
     ship.add_argument("run_dirs", nargs="+", help="finished run folders (model.zip, run.json, actions.csv)")
     ship.add_argument("--env-id", default="PushGrasp-v0", help="every run must have trained this env (default: PushGrasp-v0)")
     ship.add_argument("--output", help="model .zip to write, run.json beside it (default: the package's shipped model)")
-    ship.set_defaults(handler=_ship)
+    ship.set_defaults(handler=handlers.ship_command)
 
     plot = command("plot", "training curves from run folders -> PNG")
     plot.add_argument("log_dirs", nargs="+", help="run folders holding actions.csv")
     plot.add_argument("--output", default="training.png", help="PNG to write (default: training.png)")
     plot.add_argument("--window", type=int, default=200, help="grasp attempts in the rolling rate (default: 200)")
-    plot.set_defaults(handler=_plot)
+    plot.set_defaults(handler=handlers.plot_command)
 
     actions = command("actions", "what runs did, per block of actions -> Markdown table")
     actions.add_argument("log_dirs", nargs="+", help="run folders holding actions.csv")
     actions.add_argument("--block", type=int, default=250, help="actions per row (default: 250)")
     actions.add_argument("--plot", metavar="PNG", help="also draw push share and grasp success per block, one line per run")
-    actions.set_defaults(handler=_actions)
+    actions.set_defaults(handler=handlers.actions_command)
 
     visualize = command("visualize", "one scene with its push and grasp Q maps -> PNG")
     visualize.add_argument("--model", help="model .zip (default: the shipped model)")
     visualize.add_argument("--scenario", help="scenario (default: the model's)")
     visualize.add_argument("--seed", type=int, default=0, help="scene seed (default: 0)")
     visualize.add_argument("--output", default="qmaps.png", help="PNG to write (default: qmaps.png)")
-    visualize.set_defaults(handler=_visualize)
+    visualize.set_defaults(handler=handlers.visualize_command)
 
     record = command("record", "MP4 of the greedy policy clearing a scene, each action drawn")
     record.add_argument("--model", help="model .zip (default: the shipped model)")
@@ -357,73 +194,11 @@ def build_parser() -> argparse.ArgumentParser:
     record.add_argument("--output", default="episode.mp4", help="MP4 to write (default: episode.mp4)")
     record.add_argument("--strip", help="also write a PNG of four frames of the episode")
     record.add_argument("--device", default="auto", help="torch device (default: auto)")
-    record.set_defaults(handler=_record)
+    record.set_defaults(handler=handlers.record_command)
 
     zoo = command("zoo", "RL-Zoo with PushGraspDQN as algo 'pushgrasp_dqn': zoo [train|enjoy|record-video] ARGS",
                   add_help=False)
     zoo.add_argument("zoo_args", nargs=argparse.REMAINDER, metavar="[train|enjoy|record-video] ARGS",
                      help="the script (default: train), then its RL-Zoo arguments")
-    zoo.set_defaults(handler=_zoo)
+    zoo.set_defaults(handler=handlers.zoo_command)
     return parser
-
-
-def _option_name(action: argparse.Action) -> str:
-    if not action.option_strings:
-        return (action.metavar or action.dest.upper()) + (" ..." if action.nargs in ("+", "*", argparse.REMAINDER) else "")
-    flag = action.option_strings[-1]
-    if action.nargs == 0:
-        return flag
-    placeholder = {int: "N", float: "X"}.get(action.type, action.dest.upper())  # type: ignore[call-overload]
-    value = "{" + ",".join(map(str, action.choices)) + "}" if action.choices else (action.metavar or placeholder)
-    return f"{flag} {value}" + (" ..." if action.nargs in ("+", "*") else "")
-
-
-def _markdown_text(text: str) -> str:
-    """Plain help text as Markdown: angle brackets escaped (GitHub would take ``<profile>`` for HTML)."""
-    return text.replace("<", "&lt;").replace(">", "&gt;")
-
-
-def markdown_commands(parser: argparse.ArgumentParser | None = None) -> str:
-    """Every command with its description and options, in Markdown: the README's command
-    reference is this text (a test holds them equal), so the two cannot drift apart."""
-    parser = parser or build_parser()
-    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    parts = []
-    for name, sub in commands.choices.items():
-        parts += [f"### `sb3-pushgrasp {name}`", "", _markdown_text(sub.description or ""), ""]
-        rows = [a for a in sub._actions if a.dest not in ("help",)]
-        if rows:
-            parts += ["| option | meaning |", "| --- | --- |"]
-            for action in rows:
-                meaning = _markdown_text((action.help or "").replace("%%", "%")).replace("|", "\\|")
-                parts.append(f"| `{_option_name(action).replace('|', chr(92) + '|')}` | {meaning} |")
-            parts.append("")
-    return "\n".join(parts).rstrip() + "\n"
-
-
-def _is_usage_error(error: Exception) -> bool:
-    """Bad input the user can fix: a bad argument, a bad value, weights that cannot be had."""
-    if isinstance(error, (UsageError, ValueError)):
-        return True
-    backbones = sys.modules.get("sb3_pushgrasp.policies.backbones")  # not loaded: the error is not one of its
-    return backbones is not None and isinstance(error, backbones.WeightsUnavailableError)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command; bad input prints one line and returns 2. Torch and PyBullet load inside
-    the commands, so ``--help`` and usage errors answer at once."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["zoo"] and argv[1:2] not in (["-h"], ["--help"]):
-        argv = ["zoo", "--", *argv[1:]]  # every later argument belongs to RL-Zoo
-    args = build_parser().parse_args(argv)
-    try:
-        return int(args.handler(args))
-    except Exception as error:
-        if not _is_usage_error(error):
-            raise
-        print(f"sb3-pushgrasp {args.command}: error: {error}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())
