@@ -5,12 +5,12 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
 
 import numpy as np
 
 from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT
 from sb3_pushgrasp.sim.hand import FINGER_SPEED, GRIP_FORCE_PEAK, panda_urdf
+from sb3_pushgrasp.sim.motion import GripResult, Guard, MoveResult
 from sb3_pushgrasp.sim.simulator import Simulator
 
 __all__ = ["GripResult", "MoveResult", "Panda"]
@@ -37,42 +37,6 @@ SHUT_OPENING = 5e-4  # metres between the pads: the fingers are shut
 # (952 closes) the deepest penetration was 6.2 mm with 40, 0.84 mm with 60 and with 80, 0.64 mm with 150.
 GRIP_SOLVER_ITERATIONS = 80
 GRIP_RAMP_STEPS = 24  # the grip force rises to finger_force over this many physics steps (100 ms)
-
-
-@dataclass(frozen=True)
-class MoveResult:
-    """Outcome of a bounded motion.
-
-    :param reached: the tool ended within tolerance of the goal.
-    :param steps: physics steps used.
-    :param error: final distance to the goal, metres.
-    :param stopped_by_contact: a guarded move stopped because the contact force passed its limit.
-    :param peak_force: largest contact force on the arm and hand seen during a guarded move, newtons
-        (0 for an unguarded move, which does not measure it).
-    """
-
-    reached: bool
-    steps: int
-    error: float
-    stopped_by_contact: bool = False
-    peak_force: float = 0.0
-
-
-@dataclass(frozen=True)
-class GripResult:
-    """Outcome of a close of the fingers.
-
-    :param steps: physics steps used (the kinematic part up to the first contact takes none).
-    :param opening: distance between the finger pads at the end, metres.
-    :param penetration: deepest penetration of a finger pad into another body seen after any
-        physics step of the close, metres (>= 0).
-    :param peak_force: largest total normal force on one finger seen after any physics step, newtons.
-    """
-
-    steps: int
-    opening: float
-    penetration: float = 0.0
-    peak_force: float = 0.0
 
 
 def hand_orientation(client: object, finger_angle: float) -> tuple[float, ...]:
@@ -140,6 +104,10 @@ class Panda:
     def joint_positions(self) -> np.ndarray:
         """The 7 arm joint angles, radians."""
         return np.array([s[0] for s in self.client.getJointStates(self.body, ARM_JOINTS)])
+
+    def down_orientation(self, finger_angle: float) -> tuple[float, ...]:
+        """The hand pointing straight down, fingers closing along ``finger_angle`` (:func:`hand_orientation`)."""
+        return hand_orientation(self.client, finger_angle)
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """World position ``(3,)`` and quaternion ``(4,)`` of the point between the fingertips."""
@@ -285,7 +253,7 @@ class Panda:
         start = self.tool_pose()[0]
         goal = np.asarray(position, dtype=np.float64)
         count = max(1, math.ceil(np.linalg.norm(goal - start) / waypoint_spacing))
-        guard = _Guard(self, force_limit)
+        guard = Guard(self, force_limit)
         for k in range(1, count + 1):
             if guard.steps >= max_steps:
                 break
@@ -415,38 +383,3 @@ class _GripWatch:
         self.shut = sum(state[0] for state in states) < SHUT_OPENING
         moving = max(abs(state[1]) for state in states) >= 0.1 * FINGER_SPEED
         self.still = 0 if moving and not self.shut else self.still + 1
-
-
-class _Guard:
-    """Steps physics for one move, watching the contact force where a limit is set."""
-
-    def __init__(self, robot: Panda, force_limit: float | None) -> None:
-        if force_limit is not None and not (math.isfinite(force_limit) and force_limit > 0):
-            raise ValueError(f"force_limit must be a positive number of newtons or None, got {force_limit!r}")
-        self.robot = robot
-        self.force_limit = force_limit
-        self.steps = 0
-        self.peak = 0.0
-        self.tripped = False
-
-    def step(self, count: int) -> bool:
-        """Advance ``count`` steps (fewer where the guard trips); True once it has tripped."""
-        if self.force_limit is None:
-            self.robot.sim.step(count)
-            self.steps += count
-            return False
-        for _ in range(count):
-            self.robot.sim.step(1)
-            self.steps += 1
-            force = self.robot.contact_force()
-            self.peak = max(self.peak, force)
-            if force > self.force_limit:
-                self.robot.stop()
-                self.tripped = True
-                return True
-        return False
-
-    def result(self, goal: np.ndarray, tolerance: float = 0.0) -> MoveResult:
-        error = float(np.linalg.norm(self.robot.tool_pose()[0] - goal))
-        reached = not self.tripped and error < tolerance
-        return MoveResult(reached, self.steps, error, self.tripped, self.peak)

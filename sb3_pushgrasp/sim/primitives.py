@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT, ContactModel
-from sb3_pushgrasp.sim.panda import GripResult, MoveResult, Panda, hand_orientation
+from sb3_pushgrasp.sim.motion import GripResult, MoveResult
+from sb3_pushgrasp.sim.panda import Panda
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
 
 __all__ = ["GRASP_DEPTH", "MIN_GRASP_Z", "GraspResult", "PushResult", "grasp", "push"]
@@ -211,7 +212,7 @@ def grasp(robot: Panda, x: float, y: float, z: float, angle: float,
     :param contact: the force limit of the descent (``descent_force_limit``).
     """
     _check_target(x, y, z, angle, bounds, "angle")
-    orientation = hand_orientation(robot.client, angle)
+    orientation = robot.down_orientation(angle)
     robot.set_fingers(0.08)  # open while in free space
     if not _teleport_above(robot, x, y, _approach_height(z), orientation):
         robot.home()
@@ -248,7 +249,7 @@ def push(robot: Panda, x: float, y: float, z: float, direction: float, distance:
     if not (isinstance(distance, (int, float)) and math.isfinite(distance) and 0 < distance <= 0.3):
         raise ValueError(f"push distance must be in (0, 0.3] m, got {distance!r}")
     # The fingers' flat side faces the push direction.
-    orientation = hand_orientation(robot.client, direction + math.pi / 2)
+    orientation = robot.down_orientation(direction + math.pi / 2)
     robot.set_fingers(0.0)  # closed while in free space
     if not _teleport_above(robot, x, y, _approach_height(z), orientation):
         robot.home()
