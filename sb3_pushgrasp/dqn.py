@@ -104,6 +104,7 @@ class PushGraspDQN(DQN):
         self.target_values_prefetched = 0  # of the computed ones, those computed while the env stepped
         self._next_values: dict[int, torch.Tensor] = {}  # frame id -> max Q(s'; theta-), for one target network
         self._next_value_version: tuple[int, ...] | None = None
+        self._target_updates = 0  # times the target network's weights were replaced: the next-value cache's key
         if kwargs.get("replay_buffer_class") is None:
             kwargs["replay_buffer_class"] = CompactReplayBuffer  # each observation once, compressed
         super().__init__(
@@ -116,8 +117,27 @@ class PushGraspDQN(DQN):
 
     def _setup_model(self) -> None:
         super()._setup_model()
+        self.q_net_target.refresh_inference_on_notice()  # _on_step reports each target update
         if self.verbose >= 1:  # once per model built or loaded, as SB3 names the device
             print(f"precision: {self.q_net.precision} ({self.policy.precision_reason})")
+
+    # -- the target network ---------------------------------------------------------------------
+    def _on_step(self) -> None:
+        """SB3's: the exploration rate, and every ``target_update_interval`` steps the target
+        network's update through ``.data``; that update is reported to the target's inference copies
+        and clears the next-state values computed with the old weights."""
+        updating = (self._n_calls + 1) % max(self.target_update_interval // self.n_envs, 1) == 0
+        super()._on_step()
+        if updating:
+            self._target_network_changed()
+
+    def set_parameters(self, *args: Any, **kwargs: Any) -> None:
+        super().set_parameters(*args, **kwargs)
+        self._target_network_changed()
+
+    def _target_network_changed(self) -> None:
+        self.q_net_target.weights_changed()
+        self._target_updates += 1
 
     # -- learning -------------------------------------------------------------------------------
     @property
@@ -186,7 +206,7 @@ class PushGraspDQN(DQN):
         depend on what else was sampled with it, and a resumed run, whose cache starts empty, gets
         the same numbers. ``prefetch``: computed ahead for the next train step, which then counts
         them as computed, not reused."""
-        version = (id(self.replay_buffer), *self.q_net_target.weights_version())  # ids are per buffer
+        version = (id(self.replay_buffer), self._target_updates)  # frame ids are per buffer
         if self._next_value_version != version:
             self._next_value_version, self._next_values = version, {}
             self._prefetched.clear()

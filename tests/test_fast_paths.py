@@ -210,6 +210,51 @@ def test_inference_copy_follows_every_weight_change() -> None:
         torch.testing.assert_close(target(obs), net(obs), rtol=0, atol=0)
 
 
+def test_inference_copy_on_notice_sees_version_counted_writes_and_notices_only() -> None:
+    """The target network's copies compare a few integers, not every weight: an in-place step
+    (optimiser, load_state_dict) is seen; a write through ``.data`` (SB3's polyak_update) only once
+    reported by ``weights_changed()`` -- and then the copy is exactly a fresh one's numbers."""
+    net, obs = _network("fp32")
+    target, _ = _network("fp32")
+    target.refresh_inference_on_notice()
+    with torch.no_grad():
+        target(obs)
+        target.load_state_dict(net.state_dict())  # copy_ under no_grad: version counters move
+        torch.testing.assert_close(target(obs), net(obs), rtol=0, atol=0)
+        net.fcns[0].head[2].weight.mul_(1.5)
+        polyak_update(net.parameters(), target.parameters(), 1.0)  # through .data: unseen ...
+        stale = target(obs)
+        assert [cache.builds for cache in target._inference_copies] == [2, 2]
+        assert not torch.equal(stale, net(obs))
+        target.weights_changed()  # ... until reported
+        torch.testing.assert_close(target(obs), net(obs), rtol=0, atol=0)
+    assert [cache.builds for cache in target._inference_copies] == [3, 3]
+
+
+def test_pushgrasp_dqn_target_copies_follow_every_target_update() -> None:
+    """After training through several target updates, the target's inference copies compute what
+    its plain (autocast, gradients on) forward computes, and the next-value cache was cleared once
+    per update."""
+    from fake_env import BlockGraspEnv
+    from stable_baselines3.common.logger import configure
+
+    from sb3_pushgrasp import PushGraspDQN
+
+    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), seed=0, learning_starts=0, batch_size=4,
+                         target_update_interval=5, policy_kwargs=dict(num_rotations=4, backbone="small", precision="fp32"))
+    model.set_logger(configure(None, []))
+    model.learn(17)
+    assert model._target_updates == 17 // 5  # at steps 5, 10 and 15
+    obs = model.replay_buffer.sample(2).next_observations
+    with torch.no_grad():
+        fast = model.q_net_target(obs)
+    with torch.enable_grad():
+        plain = model.q_net_target(obs).detach()
+    torch.testing.assert_close(fast, plain, rtol=1e-5, atol=1e-5)
+    online_q = model.q_net(obs).detach()
+    assert not torch.equal(online_q, plain)  # trained since the last update: the check can fail
+
+
 @pytest.mark.parametrize("backbone", ["small", "densenet121"])
 def test_refreshed_inference_copy_equals_a_new_one(backbone: str) -> None:
     """The copy is built once and then refreshed in place: after a weight change it holds exactly
@@ -252,7 +297,9 @@ def test_cached_targets_equal_computed_ones_and_follow_the_target_network() -> N
     reused = model.target_values_reused
     model._targets(data)  # the same frames again: every value from the cache
     assert model.target_values_reused == reused + 4
-    polyak_update(model.q_net.parameters(), model.q_net_target.parameters(), 1.0)  # a target update
+    model._n_calls = model.target_update_interval - 1
+    model._on_step()  # SB3's target update (through .data), reported by PushGraspDQN
+    assert model._target_updates == 1
     computed = model.target_values_computed
     with torch.inference_mode():
         expected = data.rewards + (1 - data.dones) * model.gamma * model._batch_next_values(data.next_observations)

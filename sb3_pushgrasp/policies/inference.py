@@ -300,24 +300,46 @@ def _is_dense_layer(module: nn.Module) -> bool:
     return isinstance(module, _DenseLayer)
 
 
+REFRESH_MODES = ("by_value", "on_notice")
+
+
 class InferenceCopy:
     """A folded copy of ``module`` in ``dtype`` (and channels-last if asked), brought up to date on
-    :meth:`get` when any weight or buffer of ``module`` differs from the snapshot it was made from.
-    The comparison is by value: SB3 updates target networks through ``.data``, which no version
-    counter sees. The copy is built once and then refreshed in place (folded weights written into
-    its tensors), which gives the same numbers as building it anew. Not an ``nn.Module``, so it
-    stays out of state dicts and ``.to()``."""
+    :meth:`get` when ``module``'s weights or buffers changed. The copy is built once and then
+    refreshed in place (folded weights written into its tensors), which gives the same numbers as
+    building it anew. Not an ``nn.Module``, so it stays out of state dicts and ``.to()``.
 
-    def __init__(self, dtype: torch.dtype, channels_last: bool) -> None:
+    :param refresh: how a change is seen. ``"by_value"`` (default): every :meth:`get` compares the
+        whole state with a snapshot, since SB3 updates target networks through ``.data``, which no
+        version counter sees. ``"on_notice"``: only tensors replaced, moved or changed in place
+        through autograd's version counters (an optimiser step, ``load_state_dict``), and
+        :meth:`invalidate`, which whoever writes through ``.data`` must call (``PushGraspDQN``
+        after each target update): a check of a few integers instead of every weight.
+    """
+
+    def __init__(self, dtype: torch.dtype, channels_last: bool, refresh: str = "by_value") -> None:
+        if refresh not in REFRESH_MODES:
+            raise ValueError(f"unknown refresh {refresh!r}; allowed: {', '.join(REFRESH_MODES)}")
         self.dtype = dtype
         self.channels_last = channels_last
+        self.refresh = refresh
+        self._stale = False
+        self._fingerprint: tuple[tuple[int, int], ...] | None = None
         self._snapshot: list[torch.Tensor] | None = None
+        self._shapes: list[torch.Size] | None = None
+        self._tracked: list[torch.Tensor] = []
         self._copy: nn.Module | None = None
         self._convs: list[tuple[str, str | None, str | None]] = []  # (conv, norm after, norm before)
         self._direct: list[tuple[str, torch.Tensor]] = []  # (source name, copy tensor) of what does not fold
         self.builds = 0  # times the copy was built or refreshed
 
+    def invalidate(self) -> None:
+        """The module's weights changed where no version counter sees it: refresh at the next :meth:`get`."""
+        self._stale = True
+
     def _unchanged(self, state: list[torch.Tensor]) -> bool:
+        if self.refresh == "on_notice":
+            return not self._stale and self._fingerprint == _fingerprint(self._tracked)
         if self._snapshot is None or len(state) != len(self._snapshot):
             return False
         return all(old.device == new.device and old.shape == new.shape and torch.equal(old, new)
@@ -362,15 +384,29 @@ class InferenceCopy:
 
     def get(self, module: nn.Module) -> nn.Module:
         """The folded copy of ``module`` as its weights are now."""
+        if self.refresh == "on_notice" and self._copy is not None and not self._stale and \
+                _fingerprint(self._tracked) == self._fingerprint:
+            return self._copy  # no state_dict() to build: a DenseNet-121 FCN's takes about 10 ms
         source = module.state_dict()  # read once: compared here, copied from by _refresh
         state = [tensor.detach() for tensor in source.values()]
         if self._copy is None or not self._unchanged(state):
             with torch.inference_mode(False), torch.no_grad():  # ordinary tensors, usable everywhere
-                same_structure = self._snapshot is not None and [t.shape for t in self._snapshot] == [t.shape for t in state]
-                self._snapshot = [tensor.clone() for tensor in state]
+                same_structure = self._shapes == [t.shape for t in state]
+                self._shapes = [t.shape for t in state]
+                if self.refresh == "by_value":  # a full copy to compare with; on notice the fingerprint does
+                    self._snapshot = [tensor.clone() for tensor in state]
                 if self._copy is None or not same_structure:
                     self._build(module, source)
                 else:
                     self._refresh(module, source)
             self.builds += 1
+        if self.refresh == "on_notice":  # the parameters themselves: a move (.to) gives one new storage in place
+            self._tracked = list(module.state_dict(keep_vars=True).values())
+            self._fingerprint, self._stale = _fingerprint(self._tracked), False
         return self._copy
+
+
+def _fingerprint(state: list[torch.Tensor]) -> tuple[tuple[int, int], ...]:
+    """Storage address and autograd version of each tensor: changes where a tensor is replaced,
+    moved or written in place other than through ``.data``."""
+    return tuple((tensor.data_ptr(), tensor._version) for tensor in state)

@@ -179,12 +179,19 @@ class PushGraspQNetwork(QNetwork):
         return [partial(_forward_in, cache.get(fcn), cache.dtype)
                 for cache, fcn in zip(self._inference_copies, self.fcns, strict=True)]
 
-    def weights_version(self) -> tuple[int, ...]:
-        """A tuple that changes whenever any weight or buffer of the FCNs changes by value (the build
-        counts of the inference copies, brought up to date)."""
-        for cache, fcn in zip(self._inference_copies, self.fcns, strict=True):
-            cache.get(fcn)
-        return (id(self), *(cache.builds for cache in self._inference_copies))
+    def refresh_inference_on_notice(self) -> None:
+        """From now on the inference copies refresh only where autograd's version counters show a
+        change or :meth:`weights_changed` says so (``InferenceCopy(refresh="on_notice")``), not by
+        comparing every weight at every call. For a network whose owner reports each write through
+        ``.data``: ``PushGraspDQN``'s target network."""
+        for cache in self._inference_copies:
+            cache.refresh = "on_notice"
+
+    def weights_changed(self) -> None:
+        """The weights or buffers were written where no version counter sees it (SB3's
+        ``polyak_update`` writes through ``.data``): the inference copies refresh at their next use."""
+        for cache in self._inference_copies:
+            cache.invalidate()
 
     def _autocast_forward(self, fcn: nn.Module, color: torch.Tensor, height: torch.Tensor) -> torch.Tensor:
         with self._autocast():
