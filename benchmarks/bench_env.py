@@ -21,11 +21,10 @@ import importlib
 import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
-from pair_inference import RENAMED, export_package
+from common import RENAMED, Clock, export_package
 
 class CountedEnv:
     """A fast- or paper-profile ``PushGraspEnv`` of a package, counting physics steps per action."""
@@ -66,9 +65,9 @@ class CountedEnv:
             client = self.env.world.sim.client  # the world is rebuilt at resets; the client stays
             client.stepSimulation = self._count
             before = self.calls
-            start = time.perf_counter()
+            clock = Clock()
             _, _, terminated, truncated, _ = self.env.step(action)
-            self.seconds.append(time.perf_counter() - start)
+            self.seconds.append(clock.split())
             self.per_action.append(self.calls - before)
             del client.stepSimulation
             if terminated or truncated:

@@ -17,11 +17,10 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 
 import numpy as np
 import torch
-from bench_qnet import _synchronize  # the scripts sit side by side in benchmarks/
+from common import Clock  # the scripts sit side by side in benchmarks/
 
 
 def build_model(profile: str, device: str, precision: str | None, seed: int = 0, env_process: bool = False,
@@ -57,10 +56,9 @@ def bench_learn(profile: str, steps: int, device: str, precision: str | None, se
     model.set_logger(configure(None, []))
     model.learn(5)  # starts the worker, picks kernels, sets the last observation
     prefill(model, model._last_obs, buffered, seed)  # type: ignore[attr-defined]
-    start = time.perf_counter()
+    clock = Clock(device)
     model.learn(steps, reset_num_timesteps=False)
-    _synchronize(device)
-    seconds = (time.perf_counter() - start) / steps
+    seconds = clock.split() / steps
     model.get_env().close()
     return seconds, model.target_values_computed, model.target_values_prefetched
 
@@ -80,21 +78,19 @@ def bench_iteration(profile: str, iterations: int, warmup: int, device: str, buf
     batch_size = int(model.batch_size)  # type: ignore[attr-defined]
     times: dict[str, list[float]] = {"choose": [], "env_step": [], "train_step": [], "iteration": []}
     for step in range(warmup + iterations):
-        start = time.perf_counter()
+        clock = Clock(device)
         action, _ = model.predict(obs, deterministic=True)
-        chosen = time.perf_counter()
+        choose = clock.split()
         new_obs, rewards, dones, infos = env.step(action)
-        stepped = time.perf_counter()
+        env_step = clock.split()
         model.replay_buffer.add(obs, new_obs, action.reshape(1, 1), rewards, dones, infos)
-        trained = stepped
         if model.replay_buffer.size() >= batch_size:
             model.train(gradient_steps=1, batch_size=batch_size)
-            _synchronize(device)
-            trained = time.perf_counter()
+        train_step = clock.split()  # the add and the train step (nothing to train before a batch fits)
         obs = new_obs  # the VecEnv resets itself at the end of an episode
         if step >= warmup:
-            for key, seconds in (("choose", chosen - start), ("env_step", stepped - chosen),
-                                 ("train_step", trained - stepped), ("iteration", trained - start)):
+            for key, seconds in (("choose", choose), ("env_step", env_step), ("train_step", train_step),
+                                 ("iteration", choose + env_step + train_step)):
                 times[key].append(seconds)
     env.close()
     result = {key: statistics.median(values) for key, values in times.items()}

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 from collections.abc import Callable
 from functools import partial
 
@@ -22,6 +21,7 @@ import numpy as np
 import torch
 from gymnasium import spaces
 
+from common import median_seconds, paired_times  # the scripts sit side by side in benchmarks/
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 from sb3_pushgrasp.profiles import PROFILES as PROFILE_TABLE
 from sb3_pushgrasp.policies.rotation import crop_center, rotate, unrotate
@@ -44,25 +44,6 @@ def random_obs(size: int, batch: int = 1) -> dict[str, torch.Tensor]:
     generator = torch.Generator().manual_seed(0)
     return {"color": torch.randint(0, 256, (batch, 3, size, size), dtype=torch.uint8, generator=generator),
             "height": torch.rand(batch, 1, size, size, generator=generator) * 0.06}
-
-
-def timed(function: Callable[[], object], repeats: int, device: str = "cpu") -> float:
-    """Median wall seconds of ``function`` over ``repeats`` calls after one warm-up call (oneDNN and
-    cuDNN pick kernels per shape), synchronising CUDA around each."""
-    function()
-    times = []
-    for _ in range(repeats):
-        _synchronize(device)
-        start = time.perf_counter()
-        function()
-        _synchronize(device)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
-def _synchronize(device: str) -> None:
-    if device.startswith("cuda"):
-        torch.cuda.synchronize()
 
 
 def vpg_style(net: PushGraspQNetwork, obs: dict[str, torch.Tensor]) -> torch.Tensor:
@@ -97,14 +78,14 @@ def bench_inference(profile: str, repeats: int, skip_vpg: bool, precisions: list
     results = {}
     with torch.inference_mode():
         if not skip_vpg:
-            results["VPG-style loop, fp32"] = timed(lambda: vpg_style(reference, obs), repeats, device)
+            results["VPG-style loop, fp32"] = median_seconds(lambda: vpg_style(reference, obs), repeats, device)
         for precision in precisions:
             for chunk in chunks:
                 net = PushGraspQNetwork(observation, action, precision=precision, rotation_chunk=chunk, **kwargs)
                 net = net.to(device).eval()
                 net.load_state_dict(reference.state_dict())
                 label = f"ours {precision}, {chunk} rotations per batch, channels_last={net.channels_last}"
-                results[label] = timed(lambda net=net: net(obs), repeats, device)
+                results[label] = median_seconds(lambda net=net: net(obs), repeats, device)
     vpg = results.get("VPG-style loop, fp32")
     where = torch.cuda.get_device_name() if device.startswith("cuda") else f"CPU, {torch.get_num_threads()} threads"
     for label, seconds in results.items():
@@ -115,7 +96,7 @@ def bench_inference(profile: str, repeats: int, skip_vpg: bool, precisions: list
 
 
 def model_with_buffer(algorithm: type, size: int, policy_kwargs: dict, transitions: int = 16) -> object:
-    """``algorithm("PushGraspPolicy", ...)`` on spaces of ``size``, with ``transitions`` random
+    """``algorithm(PushGraspPolicy, ...)`` on spaces of ``size``, with ``transitions`` random
     transitions (seeded) in its replay buffer and a silent logger: ready for ``train``."""
     import gymnasium as gym
     from stable_baselines3.common.logger import configure
@@ -125,7 +106,9 @@ def model_with_buffer(algorithm: type, size: int, policy_kwargs: dict, transitio
     class SpacesOnly(gym.Env):
         observation_space, action_space = observation, action
 
-    model = algorithm("PushGraspPolicy", SpacesOnly(), policy_kwargs=policy_kwargs, buffer_size=32, learning_starts=0,
+    from sb3_pushgrasp.policies.policy import PushGraspPolicy
+
+    model = algorithm(PushGraspPolicy, SpacesOnly(), policy_kwargs=policy_kwargs, buffer_size=32, learning_starts=0,
                       seed=0)
     model.set_logger(configure(None, []))
     rng = np.random.default_rng(0)
@@ -151,22 +134,6 @@ def bench_train(profile: str, repeats: int, batch_size: int) -> None:
     ratios = sorted(plain / ours for plain, ours in zip(times["DQN"], times["PushGraspDQN"], strict=True))
     print(f"{profile} train step speed-up: {statistics.median(ratios):.2f}x (median of {repeats} back-to-back pairs; "
           f"lowest {ratios[0]:.2f}x, highest {ratios[-1]:.2f}x)")
-
-
-def paired_times(functions: dict[str, Callable[[], object]], repeats: int) -> dict[str, list[float]]:
-    """Wall seconds of each function over ``repeats`` rounds, the functions called one right after
-    the other in every round (after one warm-up call each; every other round in reverse order, so
-    none always goes first), so a round's ratio compares them on the same machine state: this
-    CPU's speed drifts by up to 3x within minutes."""
-    for function in functions.values():
-        function()
-    times: dict[str, list[float]] = {name: [] for name in functions}
-    for round_index in range(repeats):
-        for name, function in list(functions.items())[::1 if round_index % 2 == 0 else -1]:
-            start = time.perf_counter()
-            function()
-            times[name].append(time.perf_counter() - start)
-    return times
 
 
 def train_without_reuse(model: object, batch_size: int) -> None:
@@ -248,7 +215,7 @@ def bench_flops(profile: str, repeats: int, batch_size: int, peak_gflops: float 
                  partial(train_without_reuse, model, batch_size)}
     for label, function in parts.items():
         flops = counted_flops(function)
-        seconds = timed(function, repeats)
+        seconds = median_seconds(function, repeats)
         achieved = flops / seconds / 1e9
         share = f", {100 * achieved / peak_gflops:.1f} % of the {peak_gflops:g} GFLOP/s fp32 peak" if peak_gflops else ""
         print(f"{profile} {label}, fp32, {torch.get_num_threads()} threads: {flops / 1e9:.2f} GFLOP in {seconds:.3f} s "

@@ -12,7 +12,8 @@ import argparse
 import os
 import shutil
 import tempfile
-import time
+
+from common import Clock  # the scripts sit side by side in benchmarks/
 
 METHODS = ("PushGrasp-v0", "GraspOnly-v0")
 SEEDS = (0, 1)
@@ -29,24 +30,23 @@ def sequential(folder: str, timesteps: int, episodes: int) -> tuple[float, float
     for env_id in METHODS:
         for seed in SEEDS:
             run = os.path.join(folder, env_id, f"seed_{seed}")
-            start = time.perf_counter()
+            clock = Clock()
             result = train(env_id, None, "fast", timesteps, seed, run, progress_seconds=None, verbose=0)
-            trained += time.perf_counter() - start
-            start = time.perf_counter()
+            trained += clock.split()
             evaluate(result.model_path, env_id, "random", episodes, seed, os.path.join(run, "evaluation_random.json"))
-            evaluated += time.perf_counter() - start
+            evaluated += clock.split()
     return trained, evaluated
 
 
 def on_ray(folder: str, timesteps: int, episodes: int) -> float:
     from sb3_pushgrasp.experiments.sweep import sweep
 
-    start = time.perf_counter()
+    clock = Clock()
     summary = sweep(METHODS, SEEDS, folder, timesteps, "fast", episodes=episodes, cpus_per_run=1, num_cpus=2,
                     progress_seconds=60)
     if summary["failed"]:
         raise RuntimeError(f"runs failed: {summary['failed']}")
-    return time.perf_counter() - start
+    return clock.split()
 
 
 def main() -> None:

@@ -10,22 +10,16 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
-import time
 
 import numpy as np
 
+from common import seconds_of  # the scripts sit side by side in benchmarks/
 from sb3_pushgrasp.profiles import PROFILES
 from sb3_pushgrasp.sim.primitives import grasp, push
 from sb3_pushgrasp.sim.scenes import generate_scene
 from sb3_pushgrasp.sim.tabletop import Tabletop
 
 TARGETS = {"paper": 1.0, "fast": 0.5}
-
-
-def _timed(function, *args, **kwargs) -> float:
-    start = time.perf_counter()
-    function(*args, **kwargs)
-    return time.perf_counter() - start
 
 
 def _object_target(world: Tabletop, rng: np.random.Generator) -> tuple[float, float, float]:
@@ -44,12 +38,12 @@ def bench_profile(name: str, repeats: int, seed: int) -> dict[str, float]:
         world.observe()  # warm-up
         for _ in range(repeats):
             world.load_scene(generate_scene("random", rng, num_objects=10))
-            times["capture+fusion"].append(_timed(world.observe))
+            times["capture+fusion"].append(seconds_of(world.observe))
             x, y, z = _object_target(world, rng)
-            times["grasp"].append(_timed(grasp, world.robot, x, y, z, float(rng.uniform(0, math.pi))))
+            times["grasp"].append(seconds_of(grasp, world.robot, x, y, z, float(rng.uniform(0, math.pi))))
             if world.sim.object_names:
                 x, y, _ = _object_target(world, rng)
-                times["push"].append(_timed(push, world.robot, x, y, 0.01, float(rng.uniform(0, 2 * math.pi))))
+                times["push"].append(seconds_of(push, world.robot, x, y, 0.01, float(rng.uniform(0, 2 * math.pi))))
     return {key: statistics.median(values) for key, values in times.items() if values}
 
 

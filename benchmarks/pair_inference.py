@@ -5,7 +5,7 @@ cannot show a change of 10 %. This script takes the ``sb3_pushgrasp`` package of
 (``git archive``), renames it ``sb3_pushgrasp_against`` in a temporary folder, builds the
 profile's Q-network from both with the same weights, checks the Q maps are the same bits (or
 prints how far apart), and times one full inference of one observation with each, alternating
-(each goes first in every other pair: ``bench_qnet.paired_times``).
+(each goes first in every other pair: ``common.paired_times``).
 Run: ``python benchmarks/pair_inference.py --against 222ab82 [--profile fast] [--threads 1]
 [--pairs 20]`` from the repository (the paper profile takes minutes per pair).
 """
@@ -14,36 +14,16 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import io
-import re
 import statistics
-import subprocess
 import sys
-import tarfile
 import tempfile
 from functools import partial
 from pathlib import Path
 
 import numpy as np
 import torch
-from bench_qnet import paired_times  # the scripts sit side by side in benchmarks/
+from common import RENAMED, export_package, paired_times  # the scripts sit side by side in benchmarks/
 from gymnasium import spaces
-
-REPOSITORY = Path(__file__).resolve().parents[1]
-RENAMED = "sb3_pushgrasp_against"
-
-
-def export_package(ref: str, folder: Path) -> None:
-    """``sb3_pushgrasp/`` as of ``ref`` into ``folder / RENAMED``, its imports renamed to match."""
-    archive = subprocess.run(["git", "archive", "--format=tar", ref, "sb3_pushgrasp"], cwd=REPOSITORY,
-                             capture_output=True, check=False)
-    if archive.returncode:
-        raise SystemExit(f"git archive of {ref!r} failed: {archive.stderr.decode().strip()}")
-    with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
-        tar.extractall(folder, filter="data")
-    (folder / "sb3_pushgrasp").rename(folder / RENAMED)
-    for path in (folder / RENAMED).rglob("*.py"):
-        path.write_text(re.sub(r"\bsb3_pushgrasp\b", RENAMED, path.read_text()))
 
 
 def build(package: str, profile_name: str) -> torch.nn.Module:

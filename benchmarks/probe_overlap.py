@@ -12,11 +12,11 @@ from __future__ import annotations
 import argparse
 import statistics
 import threading
-import time
 from collections.abc import Callable
 
 import torch
 from bench_iteration import build_model  # the scripts sit side by side in benchmarks/
+from common import paired_times
 
 
 def probe(mode: str, repeats: int, values: int) -> dict[str, float]:
@@ -46,14 +46,7 @@ def probe(mode: str, repeats: int, values: int) -> dict[str, float]:
 
     parts: dict[str, Callable[[], object]] = {"env": lambda: venv.step(action), "targets": targets,
                                               "overlapped": overlapped}
-    for part in parts.values():
-        part()  # warm-up
-    times: dict[str, list[float]] = {name: [] for name in parts}
-    for _ in range(repeats):
-        for name, part in parts.items():
-            start = time.perf_counter()
-            part()
-            times[name].append(time.perf_counter() - start)
+    times = paired_times(parts, repeats)  # one warm-up call each, then rounds in alternating order
     venv.close()
     return {name: statistics.median(values) for name, values in times.items()}
 

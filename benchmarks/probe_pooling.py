@@ -15,7 +15,7 @@ from functools import partial
 from unittest import mock
 
 import torch
-from bench_qnet import paired_times  # the scripts sit side by side in benchmarks/
+from common import paired_times  # the scripts sit side by side in benchmarks/
 
 from sb3_pushgrasp.policies import inference
 from sb3_pushgrasp.policies.fcn import PrimitiveFCN

@@ -35,7 +35,7 @@ class PushGraspDQN(DQN):
         rotation at a random occupied pixel. ``"primitive"`` (VPG's): a random primitive, then its
         best pixel and rotation; for a grasp-only agent that never explores, and under realistic
         contact it lets the greedy map settle on empty table (grasp-only, seed 0: 4 % grasp
-        success over actions 250-500, against 34 % with ``"object"``; README, "Exploration under
+        success over actions 250-500, against 34 % with ``"object"``; docs/usage.md, "Exploration under
         realistic contact"). ``"uniform"`` (SB3's): a uniformly random action. The warm-up before
         ``learning_starts`` explores with the same rule, as if eps were 1.
     :param double_q: choose the next action with the online network, value it with the target one.

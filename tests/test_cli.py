@@ -37,16 +37,16 @@ def test_python_dash_m_runs(tmp_path):
     assert done.returncode == 2 and "unknown scenario 'pile'" in done.stderr
 
 
-def test_readme_command_reference_is_the_parser():
-    """The README's command reference is generated from the parser: every command and option, as
-    ``--help`` gives them. Regenerate it with ``markdown_commands()`` when the parser changes."""
+def test_command_reference_is_the_parser():
+    """docs/commands.md is generated from the parser: every command and option, as ``--help``
+    gives them. Regenerate it with ``markdown_commands()`` when the parser changes."""
     from pathlib import Path
 
     from sb3_pushgrasp.cli import build_parser, markdown_commands
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
-    block = readme.split("<!-- commands:start -->\n", 1)[1].split("<!-- commands:end -->", 1)[0]
-    assert block == markdown_commands(), "README's command reference is stale: paste markdown_commands() into it"
+    reference = (Path(__file__).resolve().parents[1] / "docs" / "commands.md").read_text(encoding="utf-8")
+    block = reference.split("<!-- commands:start -->\n", 1)[1].split("<!-- commands:end -->", 1)[0]
+    assert block == markdown_commands(), "docs/commands.md is stale: paste markdown_commands() into it"
     for name, sub in next(a for a in build_parser()._actions if hasattr(a, "choices") and a.choices).choices.items():
         assert f"### `sb3-pushgrasp {name}`" in block
         for action in sub._actions:

@@ -11,8 +11,8 @@ from gymnasium import spaces
 from stable_baselines3.common.utils import polyak_update
 from torch import nn
 
-from sb3_pushgrasp.policies.backbones import can_fold_zoom, make_trunk, zoomed_conv2d
-from sb3_pushgrasp.policies.fcn import upsample_bilinear
+from sb3_pushgrasp.policies.accelerations import can_fold_zoom, upsample_bilinear, zoomed_conv2d
+from sb3_pushgrasp.policies.backbones import make_trunk
 from sb3_pushgrasp.policies.inference import fold_batch_norms
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 
@@ -99,7 +99,7 @@ def test_conv_relu_fusion_gives_the_same_numbers(backbone: str, dtype: torch.dty
     """Each ReLU after a (folded) convolution runs inside it, in both trunks (their first
     convolution under the zoom fold too) and the head's second convolution: bit-identical maps."""
     from sb3_pushgrasp.policies.fcn import PrimitiveFCN
-    from sb3_pushgrasp.policies.inference import ConvReLU, fuse_conv_relus
+    from sb3_pushgrasp.policies.accelerations import ConvReLU, fuse_conv_relus
 
     torch.manual_seed(5)
     fcn = PrimitiveFCN(backbone, False, 2)
@@ -121,7 +121,8 @@ def test_densenet_inference_copy_keeps_the_function(signs: str) -> None:
     is left), writes dense blocks into one buffer and fuses ReLUs: the same maps up to fp32
     rounding, with norms of positive scale (the fast maximum) and of mixed, zero and negative scale."""
     from sb3_pushgrasp.policies.fcn import PrimitiveFCN
-    from sb3_pushgrasp.policies.inference import ChannelClamp, InferenceCopy, OneDNNPooling
+    from sb3_pushgrasp.policies.accelerations import ChannelClamp, OneDNNPooling
+    from sb3_pushgrasp.policies.inference import InferenceCopy
 
     torch.manual_seed(6)
     fcn = PrimitiveFCN("densenet121", False, 2)
@@ -144,13 +145,35 @@ def test_densenet_inference_copy_keeps_the_function(signs: str) -> None:
         torch.testing.assert_close(copy(color, height), expected, rtol=1e-4, atol=1e-5 * expected.abs().max().item())
 
 
+@pytest.mark.parametrize("channels_last", [False, True])
+def test_preallocated_dense_block_keeps_the_function(channels_last: bool) -> None:
+    """In place of torchvision's dense block, the same layers writing into one buffer. Not bit for
+    bit: a norm reading a strided view of the buffer rounds differently from one reading a
+    concatenated copy (about 1e-6 relative here)."""
+    from torchvision.models import densenet121
+
+    from sb3_pushgrasp.policies.accelerations import PreallocatedDenseBlock, preallocate_dense_blocks
+
+    torch.manual_seed(2)
+    features = densenet121(weights=None).features[:6].eval()  # stem, dense block 1, transition 1
+    _randomize_norms(features)
+    fast = __import__("copy").deepcopy(features)
+    memory_format = torch.channels_last if channels_last else torch.contiguous_format
+    preallocate_dense_blocks(fast, memory_format)
+    assert isinstance(fast.denseblock1, PreallocatedDenseBlock)
+    assert fast.state_dict().keys() == features.state_dict().keys()
+    images = torch.randn(2, 3, 64, 64).contiguous(memory_format=memory_format)
+    with torch.no_grad():
+        torch.testing.assert_close(fast(images), features(images), rtol=1e-5, atol=1e-5)
+
+
 @pytest.mark.parametrize("pool", [nn.MaxPool2d(3, 2, 1), nn.MaxPool2d(3, 2, 1, ceil_mode=True), nn.AvgPool2d(2, 2),
                                   nn.AvgPool2d(3, 2, 1), nn.AvgPool2d(3, 2, 1, count_include_pad=False)],
                          ids=str)
 def test_onednn_pooling_gives_the_same_numbers(pool: nn.Module) -> None:
     """fp32 NCHW poolings of an inference copy run on oneDNN: bit for bit PyTorch's, on odd sizes
     too; with gradients, or channels-last, the pooling itself runs."""
-    from sb3_pushgrasp.policies.inference import OneDNNPooling
+    from sb3_pushgrasp.policies.accelerations import OneDNNPooling
 
     torch.manual_seed(0)
     images = torch.randn(2, 8, 33, 31)
@@ -307,24 +330,6 @@ def test_cached_targets_equal_computed_ones_and_follow_the_target_network() -> N
     assert model.target_values_computed == computed + len(set(buffer.last_sampled_next_ids.tolist()))
 
 
-def test_auto_precision_is_resolved_once_and_saved(tmp_path) -> None:
-    from fake_env import BlockGraspEnv
-
-    from sb3_pushgrasp import PushGraspDQN
-    from sb3_pushgrasp.policies.q_network import native_bf16, resolve_precision
-
-    expected = "bf16" if native_bf16() else "fp32"
-    assert resolve_precision("auto") == expected
-    assert resolve_precision("fp32") == "fp32"
-    with pytest.raises(ValueError, match=r"'fp16'.*fp32, bf16, auto"):
-        resolve_precision("fp16")
-    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), policy_kwargs=dict(num_rotations=4, backbone="small"))
-    assert model.q_net.precision == model.q_net_target.precision == expected  # the default is "auto"
-    assert model.policy._get_constructor_parameters()["precision"] == expected
-    model.save(tmp_path / "model.zip")
-    assert PushGraspDQN.load(tmp_path / "model.zip").q_net.precision == expected
-
-
 def _learn_on_tiny_pushgrasp(vec_env: str, overlap: bool | str) -> tuple[list[int], list[torch.Tensor], object]:
     """16 steps of PushGraspDQN on a tiny real PushGrasp-v0, in a DummyVecEnv or a SubprocVecEnv."""
     import gymnasium as gym
@@ -378,55 +383,3 @@ def _compare_overlapped_runs() -> None:
         assert model.target_values_prefetched > 0, vec_env
         assert (model.target_values_computed, model.target_values_reused) == (
             plain.target_values_computed, plain.target_values_reused), vec_env
-
-
-CAPABILITIES = {  # name: (cuda available, cuda bf16, AMX, AVX512-BF16) -> the auto choice
-    "CUDA with bf16": ((True, True, False, False), "bf16", "computes bf16 natively"),
-    "CUDA without bf16": ((True, False, True, True), "fp32", "has no native bf16"),
-    "CPU with AMX": ((False, False, True, False), "bf16", "this CPU has AMX"),
-    "CPU with AVX512-BF16": ((False, False, False, True), "bf16", "this CPU has AVX512-BF16"),
-    "CPU without either": ((False, False, False, False), "fp32", "this CPU has no native bf16"),
-}
-
-
-def _stub_capability(monkeypatch, cuda: bool, cuda_bf16: bool, amx: bool, avx512_bf16: bool) -> None:
-    """Only the hardware detection is stubbed: torch's CUDA and CPU feature queries."""
-    monkeypatch.setattr(torch.cuda, "is_available", lambda: cuda)
-    monkeypatch.setattr(torch.cuda, "is_bf16_supported", lambda *args, **kwargs: cuda_bf16)
-    monkeypatch.setattr(torch.cuda, "get_device_name", lambda *args, **kwargs: "Stub GPU")
-    monkeypatch.setattr(torch.cpu, "_is_amx_tile_supported", lambda: amx)
-    monkeypatch.setattr(torch.cpu, "_is_avx512_bf16_supported", lambda: avx512_bf16)
-
-
-@pytest.mark.parametrize("capability", list(CAPABILITIES))
-def test_auto_precision_follows_what_the_hardware_computes_natively(monkeypatch, capability) -> None:
-    from sb3_pushgrasp.policies.q_network import precision_choice
-
-    flags, expected, reason = CAPABILITIES[capability]
-    _stub_capability(monkeypatch, *flags)
-    chosen, why = precision_choice("auto")
-    assert chosen == expected and reason in why
-    assert precision_choice("fp32") == ("fp32", "asked for")  # forcing either still works
-    forced, why = precision_choice("bf16")
-    assert forced == "bf16" and (why == "asked for") == (expected == "bf16")  # a warning where it is emulated
-
-
-def test_cpu_helpers_missing_means_fp32(monkeypatch) -> None:
-    from sb3_pushgrasp.policies.q_network import precision_choice
-
-    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
-    monkeypatch.delattr(torch.cpu, "_is_amx_tile_supported")
-    assert precision_choice("auto") == ("fp32", "this torch cannot tell whether the CPU has native bf16")
-
-
-def test_the_choice_is_logged_once_with_its_reason(monkeypatch, capsys) -> None:
-    from fake_env import BlockGraspEnv
-
-    from sb3_pushgrasp import PushGraspDQN
-
-    _stub_capability(monkeypatch, *CAPABILITIES["CPU without either"][0])
-    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), verbose=1,
-                         policy_kwargs=dict(num_rotations=4, backbone="small"))
-    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("precision:")]
-    assert lines == ["precision: fp32 (this CPU has no native bf16: no AMX, no AVX512-BF16)"]
-    assert model.q_net.precision == "fp32"

@@ -13,7 +13,7 @@ import pytest
 from sb3_pushgrasp.cli import main
 from sb3_pushgrasp.experiments.evaluate import env_settings
 from sb3_pushgrasp.experiments.ship import choose_run
-from test_toolkit import tiny_config
+from toolkit_helpers import tiny_config
 
 FIELDS = ["step", "episode", "env", "primitive", "rotation", "pixel_row", "pixel_col", "reward", "grasp_success",
           "change_ratio", "objects_remaining"]

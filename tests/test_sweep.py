@@ -11,7 +11,7 @@ import yaml
 from sb3_pushgrasp.cli import main
 from sb3_pushgrasp.experiments.sweep import episodes_per_scene, finished_evaluation
 from sb3_pushgrasp.sim.scenes import CHALLENGING, challenging_suite
-from test_toolkit import TINY_ENTRY, read_csv
+from toolkit_helpers import TINY_ENTRY, read_csv
 
 
 def test_sweep_two_methods_two_seeds_on_local_ray(tmp_path, capsys):

@@ -27,8 +27,8 @@ def _markdown_text(text: str) -> str:
 
 
 def markdown_commands(parser: argparse.ArgumentParser | None = None) -> str:
-    """Every command with its description and options, in Markdown: the README's command
-    reference is this text (a test holds them equal), so the two cannot drift apart."""
+    """Every command with its description and options, in Markdown: docs/commands.md is this
+    text (a test holds them equal), so the two cannot drift apart."""
     parser = parser or build_parser()
     commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     parts = []

@@ -14,9 +14,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from sb3_pushgrasp.policies.inference import ConvReLU, conv2d_relu
+from sb3_pushgrasp.policies.accelerations import can_fold_zoom, zoomed_conv2d
 
-__all__ = ["BACKBONES", "Trunk", "WeightsUnavailableError", "can_fold_zoom", "make_trunk", "zoomed_conv2d"]
+__all__ = ["BACKBONES", "Trunk", "WeightsUnavailableError", "make_trunk"]
 
 BACKBONES = ("densenet121", "resnet18", "small")
 # Old DenseNet checkpoints name 'norm.1' what the current module calls 'norm1' (as torchvision remaps).
@@ -52,51 +52,6 @@ class Trunk(nn.Module):
                 images = F.interpolate(images, scale_factor=zoom, mode="nearest")
             return self.features(images)
         return self.features[1:](zoomed_conv2d(images, first, zoom))
-
-
-def can_fold_zoom(conv: nn.Conv2d, zoom: int) -> bool:
-    """Whether :func:`zoomed_conv2d` computes ``conv`` on a ``zoom`` x nearest-upsampled input."""
-    if conv.groups != 1 or conv.dilation != (1, 1) or conv.padding_mode != "zeros" or isinstance(conv.padding, str):
-        return False
-    return all(stride == zoom and -zoom <= 2 * pad - kernel <= -1
-               for stride, pad, kernel in zip(conv.stride, conv.padding, conv.kernel_size, strict=True))
-
-
-def _fold_matrix(kernel: int, pad: int, zoom: int, like: torch.Tensor) -> tuple[torch.Tensor, int]:
-    """``(K', kernel)`` 0/1 matrix summing the taps that read the same original pixel; and the
-    offset of its first row. Tap t of output i reads zoomed pixel ``zoom i - pad + t``, which is
-    original pixel ``i + floor((t - pad) / zoom)``."""
-    offsets = [(t - pad) // zoom for t in range(kernel)]
-    low = offsets[0]
-    matrix = like.new_zeros((offsets[-1] - low + 1, kernel))
-    for tap, offset in enumerate(offsets):
-        matrix[offset - low, tap] = 1.0
-    return matrix, low
-
-
-def zoomed_conv2d(images: torch.Tensor, conv: nn.Conv2d, zoom: int) -> torch.Tensor:
-    """``conv(nearest_upsample(images, zoom))`` without the upsampling, for a convolution whose
-    stride equals ``zoom`` (:func:`can_fold_zoom`): the taps that read one original pixel are summed
-    into a smaller stride-1 kernel. ``images`` ``(B, C, H, W)``, or ``(B, 1, H, W)`` for one channel
-    replicated to C (its kernel is summed over the input channels). Returns ``(B, out, H, W)``.
-    Equal to the upsampled computation up to floating-point rounding."""
-    weight = conv.weight.to(torch.promote_types(conv.weight.dtype, torch.float32))  # bf16 weights fold in fp32
-    if images.shape[1] == 1 and weight.shape[1] != 1:
-        weight = weight.sum(dim=1, keepdim=True)
-    rows, top = _fold_matrix(conv.kernel_size[0], conv.padding[0], zoom, weight)
-    cols, left = _fold_matrix(conv.kernel_size[1], conv.padding[1], zoom, weight)
-    folded = torch.einsum("at,oitu,bu->oiab", rows, weight, cols).to(conv.weight.dtype)
-    if conv.weight.is_contiguous(memory_format=torch.channels_last):
-        # Channels-last strides, so the output is channels-last too. With one input channel
-        # .contiguous(memory_format=...) keeps the (equally valid) NCHW strides, so set them.
-        _, in_channels, height, width = folded.shape
-        strides = (height * width * in_channels, 1, width * in_channels, in_channels)
-        folded = torch.empty_strided(folded.shape, strides, dtype=folded.dtype, device=folded.device).copy_(folded)
-    # Stride 1, zero padding -top/-left before and the rest after, so the output keeps H x W.
-    padded = F.pad(images, (-left, cols.shape[0] - 1 + left, -top, rows.shape[0] - 1 + top))
-    if isinstance(conv, ConvReLU):  # an inference copy's first convolution, its ReLU inside
-        return conv2d_relu(padded, folded, conv.bias, (1, 1), (0, 0), (1, 1), 1)
-    return F.conv2d(padded, folded, conv.bias)
 
 
 def _densenet121(weights: object) -> tuple[nn.Module, nn.Module]:

@@ -7,12 +7,12 @@ Colour trunk + height trunk -> concatenated ("channel-cascaded") -> BN -> ReLU -
 from __future__ import annotations
 
 import torch
-import torch.nn.functional as F
 from torch import nn
 
+from sb3_pushgrasp.policies.accelerations import upsample_bilinear
 from sb3_pushgrasp.policies.backbones import TRUNK_SHAPES, make_trunk
 
-__all__ = ["PrimitiveFCN", "normalize_color", "normalize_height", "upsample_bilinear"]
+__all__ = ["PrimitiveFCN", "normalize_color", "normalize_height"]
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
@@ -24,15 +24,6 @@ def normalize_color(color: torch.Tensor) -> torch.Tensor:
     mean = torch.tensor(IMAGENET_MEAN, device=color.device).view(1, 3, 1, 1)
     std = torch.tensor(IMAGENET_STD, device=color.device).view(1, 3, 1, 1)
     return (color.float() / 255.0 - mean) / std
-
-
-def upsample_bilinear(maps: torch.Tensor, size: int) -> torch.Tensor:
-    """Bilinear upsampling of ``(N, C, h, w)`` maps to ``(N, C, size, size)``. A bf16 CPU batch
-    without gradients is upsampled in fp32 and rounded once: bit-identical to the bf16 kernel,
-    which computes in fp32 too (a test pins this), and about 1.5x faster here."""
-    if maps.dtype == torch.bfloat16 and maps.device.type == "cpu" and not torch.is_grad_enabled():
-        return F.interpolate(maps.float(), size=(size, size), mode="bilinear", align_corners=False).to(maps.dtype)
-    return F.interpolate(maps, size=(size, size), mode="bilinear", align_corners=False)
 
 
 def normalize_height(height: torch.Tensor) -> torch.Tensor:

@@ -7,7 +7,7 @@ copy computes the same function with fewer passes over the feature maps; holding
 bf16 also spares autocast's per-call casts. A norm -> ReLU -> 1x1 convolution (DenseNet's layers
 and transitions) keeps only a per-channel clamp, its scale and shift moved into the convolution;
 dense blocks write into one preallocated buffer instead of concatenating for every layer; fp32
-NCHW poolings run on oneDNN (:class:`OneDNNPooling`). Results
+NCHW poolings run on oneDNN (the pieces: :mod:`~sb3_pushgrasp.policies.accelerations`). Results
 agree with the eval-mode network and the autocast path to the working precision (tests compare).
 """
 
@@ -15,97 +15,21 @@ from __future__ import annotations
 
 import copy
 import math
-from functools import cache
 from itertools import pairwise
 
 import torch
-import torch.nn.functional as F
 from torch import nn
 from torch.nn.utils.fusion import fuse_conv_bn_eval, fuse_conv_bn_weights
 
-__all__ = ["ChannelClamp", "ConvReLU", "InferenceCopy", "OneDNNPooling", "conv2d_relu", "fold_batch_norms",
-           "fold_plan", "fuse_conv_relus", "input_fold_plan"]
+from sb3_pushgrasp.policies.accelerations import (
+    ChannelClamp,
+    fuse_conv_relus,
+    is_dense_layer,
+    pool_on_onednn,
+    preallocate_dense_blocks,
+)
 
-
-def _fused_kernel_available() -> bool:
-    """Whether this torch has oneDNN's convolution with a fused ReLU (the kernel torch.compile
-    emits on CPU); without it :func:`conv2d_relu` runs the convolution, then the ReLU."""
-    try:
-        return torch.backends.mkldnn.is_available() and hasattr(torch.ops.mkldnn, "_convolution_pointwise")
-    except (AttributeError, RuntimeError):
-        return False
-
-
-_FUSED_KERNEL = _fused_kernel_available()
-
-
-@cache
-def _fused_kernel_runs(dtype: torch.dtype) -> bool:
-    """Whether the fused kernel runs in ``dtype`` on this CPU: oneDNN's bf16 path needs AVX-512
-    (BW, VL, DQ) or AVX-NE-CONVERT and raises without them. Probed once on a tiny input."""
-    if not _FUSED_KERNEL:
-        return False
-    try:
-        probe = torch.ones(1, 1, 3, 3, dtype=dtype)
-        torch.ops.mkldnn._convolution_pointwise(probe, torch.ones(1, 1, 1, 1, dtype=dtype), None, [0, 0], [1, 1],
-                                                [1, 1], 1, "relu", [], "")
-    except RuntimeError:
-        return False
-    return True
-
-
-def conv2d_relu(images: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | None, stride: tuple[int, ...],
-                padding: tuple[int, ...], dilation: tuple[int, ...], groups: int) -> torch.Tensor:
-    """``relu(conv2d(images, weight, bias, ...))`` with zero padding, in one pass over the output
-    where oneDNN can (CPU, fp32 or bf16, no gradient): the same numbers either way (the ReLU of the
-    rounded output equals the rounded ReLU), one write of the maps fewer."""
-    if (images.device.type == "cpu" and images.dtype in (torch.float32, torch.bfloat16) and not torch.is_grad_enabled()
-            and _fused_kernel_runs(images.dtype)):
-        return torch.ops.mkldnn._convolution_pointwise(images, weight, bias, list(padding), list(stride),
-                                                       list(dilation), groups, "relu", [], "")
-    return torch.relu_(F.conv2d(images, weight, bias, stride, padding, dilation, groups))
-
-
-class ConvReLU(nn.Conv2d):
-    """A ``Conv2d`` (zero padding, integer padding) whose output goes through a ReLU, computed by
-    :func:`conv2d_relu`. Built from a convolution by :func:`fuse_conv_relus`."""
-
-    def forward(self, images: torch.Tensor) -> torch.Tensor:
-        return conv2d_relu(images, self.weight, self.bias, self.stride, self.padding, self.dilation, self.groups)
-
-    @classmethod
-    def of(cls, conv: nn.Conv2d) -> ConvReLU:
-        """The same convolution, sharing ``conv``'s parameters, with the ReLU inside."""
-        fused = cls.__new__(cls)
-        fused.__dict__.update(conv.__dict__)
-        return fused
-
-
-def _fusable(conv: nn.Module) -> bool:
-    return (type(conv) is nn.Conv2d and conv.padding_mode == "zeros" and not isinstance(conv.padding, str))
-
-
-def fuse_conv_relus(module: nn.Module) -> nn.Module:
-    """In place, for an inference copy whose norms are folded (:func:`fold_batch_norms`): in every
-    ``nn.Sequential``, each ``Conv2d`` followed by a ``ReLU`` (with only ``Identity`` modules
-    between) becomes a :class:`ConvReLU` and the ReLU an ``Identity``; likewise a DenseNet layer's
-    folded bottleneck ``conv1 -> (norm2) -> relu2``. Returns ``module``."""
-    for child in module.children():
-        fuse_conv_relus(child)
-    if _is_dense_layer(module) and isinstance(module.norm2, nn.Identity) and _fusable(module.conv1):
-        module.conv1, module.relu2 = ConvReLU.of(module.conv1), nn.Identity()
-    if isinstance(module, nn.Sequential):
-        names = list(module._modules)
-        for index, name in enumerate(names):
-            if not _fusable(module._modules[name]):
-                continue
-            following = index + 1
-            while following < len(names) and isinstance(module._modules[names[following]], nn.Identity):
-                following += 1
-            if following < len(names) and isinstance(module._modules[names[following]], nn.ReLU):
-                module._modules[name] = ConvReLU.of(module._modules[name])
-                module._modules[names[following]] = nn.Identity()
-    return module
+__all__ = ["REFRESH_MODES", "InferenceCopy", "fold_batch_norms", "fold_plan", "input_fold_plan"]
 
 
 def fold_plan(module: nn.Module, prefix: str = "") -> list[tuple[str, str]]:
@@ -115,7 +39,7 @@ def fold_plan(module: nn.Module, prefix: str = "") -> list[tuple[str, str]]:
     pairs: list[tuple[str, str]] = []
     for name, child in module.named_children():
         pairs += fold_plan(child, f"{prefix}{name}.")
-    if _is_dense_layer(module) and module.norm2.track_running_stats:
+    if is_dense_layer(module) and module.norm2.track_running_stats:
         # torchvision's DenseNet layer: norm1 -> relu1 -> conv1 -> norm2 -> relu2 -> conv2.
         pairs.append((f"{prefix}conv1", f"{prefix}norm2"))
     if isinstance(module, nn.Sequential):
@@ -154,7 +78,7 @@ def _input_triples(module: nn.Module, prefix: str) -> list[tuple[str, str, str]]
     triples: list[tuple[str, str, str]] = []
     for name, child in module.named_children():
         triples += _input_triples(child, f"{prefix}{name}.")
-    if _is_dense_layer(module) and _input_foldable(module.norm1, module.relu1, module.conv1):
+    if is_dense_layer(module) and _input_foldable(module.norm1, module.relu1, module.conv1):
         triples.append((f"{prefix}norm1", f"{prefix}relu1", f"{prefix}conv1"))
     if isinstance(module, nn.Sequential):
         names = list(module._modules)
@@ -162,106 +86,6 @@ def _input_triples(module: nn.Module, prefix: str) -> list[tuple[str, str, str]]
             if _input_foldable(module._modules[first], module._modules[second], module._modules[third]):
                 triples.append((f"{prefix}{first}", f"{prefix}{second}", f"{prefix}{third}"))
     return triples
-
-
-class ChannelClamp(nn.Module):
-    """``clamp(x, low_c, high_c)`` per channel c of ``(N, C, H, W)``: what is left of ``norm -> ReLU``
-    once the norm's scale and shift are moved into the 1x1 convolution after them (one pass over
-    the maps instead of two). ``relu(s x + t) = s clamp(x) + t`` with ``clamp`` = ``max(x, -t/s)``
-    where s > 0 and ``min(x, -t/s)`` where s < 0. Where no scale is negative (every ``high`` is
-    infinite) it runs as ``maximum(x, low)``, which is about twice as fast on this CPU."""
-
-    def __init__(self, channels: int) -> None:
-        super().__init__()
-        self.register_buffer("low", torch.full((channels,), -math.inf))
-        self.register_buffer("high", torch.full((channels,), math.inf))
-        self.lower_only = True  # set by set_bounds
-
-    def set_bounds(self, low: torch.Tensor, high: torch.Tensor) -> None:
-        """Write the bounds ``(C,)`` (converted to the buffers' dtype)."""
-        self.low.copy_(low)
-        self.high.copy_(high)
-        self.lower_only = bool(torch.isinf(self.high).all() and (self.high > 0).all())
-
-    def forward(self, images: torch.Tensor) -> torch.Tensor:
-        if self.lower_only:
-            return torch.maximum(images, self.low.view(1, -1, 1, 1))
-        return torch.clamp(images, self.low.view(1, -1, 1, 1), self.high.view(1, -1, 1, 1))
-
-
-@cache
-def _preallocated_dense_block_class() -> type[nn.Module]:
-    """The class, made once (torchvision is imported only where a copy has dense blocks)."""
-    from torchvision.models.densenet import _DenseBlock
-
-    class PreallocatedDenseBlock(_DenseBlock):
-        """A torchvision dense block (same children, same state) that writes every layer's new
-        features into one buffer of the block's output instead of concatenating all earlier ones
-        for every layer: the same numbers, without the repeated copies. Inference copies only."""
-
-        buffer_format = torch.contiguous_format
-
-        def forward(self, init_features: torch.Tensor) -> torch.Tensor:
-            layers = list(self.values())
-            batch, channels, height, width = init_features.shape
-            total = channels + sum(layer.conv2.out_channels for layer in layers)
-            features = torch.empty((batch, total, height, width), dtype=init_features.dtype, device=init_features.device,
-                                   memory_format=self.buffer_format)
-            features[:, :channels] = init_features
-            for layer in layers:
-                bottleneck = layer.conv1(layer.relu1(layer.norm1(features[:, :channels])))
-                new = layer.conv2(layer.relu2(layer.norm2(bottleneck)))
-                features[:, channels:channels + new.shape[1]] = new
-                channels += new.shape[1]
-            return features
-
-    return PreallocatedDenseBlock
-
-
-class OneDNNPooling(nn.Module):
-    """A ``MaxPool2d`` or ``AvgPool2d`` that runs on oneDNN for contiguous (NCHW) fp32 CPU maps
-    without gradients: the same numbers (a test compares), 3x to 7x faster here than PyTorch's NCHW
-    kernels (DenseNet's stem and transitions). Other inputs (channels-last, where PyTorch's own
-    kernels are the faster, bf16, CUDA) go through the pooling itself."""
-
-    def __init__(self, pool: nn.MaxPool2d | nn.AvgPool2d) -> None:
-        super().__init__()
-        self.pool = pool
-
-    def forward(self, images: torch.Tensor) -> torch.Tensor:
-        if (images.device.type == "cpu" and images.dtype == torch.float32 and images.is_contiguous()
-                and not torch.is_grad_enabled()):
-            return self.pool(images.to_mkldnn()).to_dense()
-        return self.pool(images)
-
-
-def _onednn_poolable(module: nn.Module) -> bool:
-    """Poolings whose oneDNN result equals PyTorch's (an average with ``ceil_mode`` does not)."""
-    if type(module) is nn.MaxPool2d:
-        return not module.return_indices and module.dilation in (1, (1, 1))
-    return type(module) is nn.AvgPool2d and module.divisor_override is None and not module.ceil_mode
-
-
-def _pool_on_onednn(module: nn.Module) -> None:
-    """In place: every pooling of ``module`` that oneDNN computes becomes a :class:`OneDNNPooling`."""
-    if not torch.backends.mkldnn.is_available():
-        return
-    paths = [name for name, child in module.named_modules() if name and _onednn_poolable(child)]
-    for path in paths:
-        module.set_submodule(path, OneDNNPooling(module.get_submodule(path)))
-
-
-def _preallocate_dense_blocks(module: nn.Module, memory_format: torch.memory_format) -> None:
-    """In place: every torchvision ``_DenseBlock`` of ``module`` (in eval mode, no dropout) becomes
-    a :func:`PreallocatedDenseBlock <_preallocated_dense_block_class>` writing into a buffer of
-    ``memory_format``."""
-    from torchvision.models.densenet import _DenseBlock
-
-    block_class = _preallocated_dense_block_class()
-    for block in module.modules():
-        if type(block) is _DenseBlock and all(layer.drop_rate == 0 for layer in block.values()):
-            block.__class__ = block_class
-            block.buffer_format = memory_format
 
 
 def _norm_affine(norm: nn.BatchNorm2d) -> tuple[torch.Tensor, torch.Tensor]:
@@ -292,12 +116,6 @@ def _folded_conv(module: nn.Module, conv_path: str, after: str | None, before: s
     low = torch.where(scale > 0, knee, torch.full_like(knee, -math.inf))
     high = torch.where(scale < 0, knee, torch.full_like(knee, math.inf))
     return weight, bias, (low, high)
-
-
-def _is_dense_layer(module: nn.Module) -> bool:
-    from torchvision.models.densenet import _DenseLayer
-
-    return isinstance(module, _DenseLayer)
 
 
 REFRESH_MODES = ("by_value", "on_notice")
@@ -357,9 +175,9 @@ class InferenceCopy:
             if conv.bias is None:
                 conv.bias = nn.Parameter(conv.weight.new_zeros(conv.out_channels))
         memory_format = torch.channels_last if self.channels_last else torch.contiguous_format
-        _preallocate_dense_blocks(folded, memory_format)
+        preallocate_dense_blocks(folded, memory_format)
         if self.dtype == torch.float32 and not self.channels_last:
-            _pool_on_onednn(folded)
+            pool_on_onednn(folded)
         self._copy = fuse_conv_relus(folded).to(dtype=self.dtype, memory_format=memory_format).requires_grad_(False)
         after = {conv: norm for conv, norm in fold_plan(module)}
         before = {conv: norm for norm, _, conv in inputs}

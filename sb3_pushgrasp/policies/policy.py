@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from typing import Any
 
@@ -13,18 +14,24 @@ from stable_baselines3.dqn.policies import DQNPolicy
 
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork, check_spaces, precision_choice
 
-__all__ = ["PAPER_OPTIMIZER_KWARGS", "PushGraspPolicy", "add_sb3_dqn_alias"]
+__all__ = ["PAPER_OPTIMIZER_KWARGS", "Q_NET_ARGUMENTS", "PushGraspPolicy", "add_sb3_dqn_alias"]
 
 # The paper's optimiser: SGD, momentum 0.9, weight decay 2e-5 (lr 1e-4 comes from the algorithm).
 PAPER_OPTIMIZER_KWARGS = {"momentum": 0.9, "weight_decay": 2e-5}
+# What passes through to PushGraspQNetwork, with its defaults (the paper's network).
+Q_NET_ARGUMENTS: dict[str, Any] = {
+    name: parameter.default for name, parameter in inspect.signature(PushGraspQNetwork.__init__).parameters.items()
+    if name not in ("self", "observation_space", "action_space", "normalize_images")
+}
 
 
 class PushGraspPolicy(DQNPolicy):
     """DQN policy over flat push/grasp x rotation x pixel actions (docs/design.md §7).
 
     Keyword arguments of :class:`~sb3_pushgrasp.policies.q_network.PushGraspQNetwork` (``num_rotations``,
-    ``backbone``, ``pretrained``, ``input_zoom``, ``rotation_chunk``, ``precision``, ``channels_last``)
-    pass through; the optimiser defaults to the paper's SGD.
+    ``backbone``, ``pretrained``, ``input_zoom``, ``rotation_chunk``, ``precision``, ``channels_last``:
+    :data:`Q_NET_ARGUMENTS`, with the network's defaults) pass through; the optimiser defaults to
+    the paper's SGD.
     """
 
     q_net: PushGraspQNetwork
@@ -35,30 +42,22 @@ class PushGraspPolicy(DQNPolicy):
         observation_space: spaces.Dict,
         action_space: spaces.Discrete,
         lr_schedule: Callable[[float], float],
-        num_rotations: int = 16,
-        backbone: str = "densenet121",
-        pretrained: bool | str = False,
-        input_zoom: int = 2,
-        rotation_chunk: int = 4,
-        precision: str = "auto",
-        channels_last: bool | None = None,
         optimizer_class: type[torch.optim.Optimizer] = torch.optim.SGD,
         optimizer_kwargs: dict[str, Any] | None = None,
-        **unused: Any,
+        **q_net_kwargs: Any,
     ) -> None:
-        if unused:
+        unknown = sorted(set(q_net_kwargs) - set(Q_NET_ARGUMENTS))
+        if unknown:
             hint = ("; PushGraspPolicy has no MLP head for net_arch to shape (RL-Zoo's dqn sampler sets it): search "
                     "with 'sb3-pushgrasp zoo --algo dqn|pushgrasp_dqn ... -optimize', whose sampler keeps the "
-                    "configured network") if "net_arch" in unused else ""
-            raise ValueError(f"unknown PushGraspPolicy arguments {sorted(unused)}; allowed: num_rotations, backbone, "
-                             "pretrained, input_zoom, rotation_chunk, precision, channels_last, optimizer_class, "
-                             f"optimizer_kwargs{hint}")
-        check_spaces(observation_space, action_space, num_rotations)
-        resolved, self.precision_reason = precision_choice(precision)
-        self.q_net_kwargs = dict(num_rotations=num_rotations, backbone=backbone, pretrained=pretrained,
-                                 input_zoom=input_zoom, rotation_chunk=rotation_chunk,
-                                 precision=resolved,  # saved resolved: a loaded model runs the same
-                                 channels_last=channels_last)
+                    "configured network") if "net_arch" in unknown else ""
+            raise ValueError(f"unknown PushGraspPolicy arguments {unknown}; allowed: {', '.join(Q_NET_ARGUMENTS)}, "
+                             f"optimizer_class, optimizer_kwargs{hint}")
+        kwargs = {**Q_NET_ARGUMENTS, **q_net_kwargs}  # the Q-network's own defaults
+        check_spaces(observation_space, action_space, kwargs["num_rotations"])
+        # Saved resolved: a loaded model runs in the precision it was built with.
+        kwargs["precision"], self.precision_reason = precision_choice(kwargs["precision"])
+        self.q_net_kwargs = kwargs
         if optimizer_kwargs is None and optimizer_class is torch.optim.SGD:
             optimizer_kwargs = dict(PAPER_OPTIMIZER_KWARGS)
         super().__init__(observation_space, action_space, lr_schedule, optimizer_class=optimizer_class,

@@ -206,12 +206,16 @@ class PushGraspQNetwork(QNetwork):
             height = height.contiguous(memory_format=torch.channels_last)
         return color.to(dtype), height.to(dtype)
 
-    def _run(self, fcn: Callable[[torch.Tensor, torch.Tensor], torch.Tensor], color: torch.Tensor, height: torch.Tensor,
-             rotations: torch.Tensor, before: int) -> torch.Tensor:
-        """One FCN runner on rotated colour ``(N, 3, D, D)`` and height ``(N, 1, D, D)`` (from
-        :meth:`_trunk_inputs`); un-rotated maps ``(N, S, S)``, only the crop of the observation sampled."""
-        maps = unrotate(fcn(color, height).float(), rotations, self.num_rotations, crop=(before, self.size))
-        return maps[:, 0]
+    def _pair_maps(self, runners: list[Callable[[torch.Tensor, torch.Tensor], torch.Tensor]], color: torch.Tensor,
+                   height: torch.Tensor, before: int, samples: torch.Tensor, rotations: torch.Tensor,
+                   primitives: Sequence[int]) -> list[torch.Tensor]:
+        """The one forward path. For the pairs ``(samples[k], rotations[k])`` of padded, normalised
+        inputs (:meth:`_inputs`): rotate once, run each of ``primitives``' runners on the rotated
+        batch, un-rotate; per primitive the maps ``(N, S, S)``, only the crop of the observation."""
+        rotated = self._trunk_inputs(rotate(color[samples], rotations, self.num_rotations),
+                                     rotate(height[samples], rotations, self.num_rotations))
+        crop = (before, self.size)
+        return [unrotate(runners[p](*rotated).float(), rotations, self.num_rotations, crop=crop)[:, 0] for p in primitives]
 
     # -- Q maps ---------------------------------------------------------------------------------
     def q_maps(self, obs: dict[str, torch.Tensor], primitives: Sequence[int] | None = None,
@@ -229,12 +233,9 @@ class PushGraspQNetwork(QNetwork):
         angle_index = torch.as_tensor(rotations, device=self.device)[slot]
         for start in range(0, len(sample), self.rotation_chunk):
             part = slice(start, start + self.rotation_chunk)
-            rotated_color, rotated_height = self._trunk_inputs(
-                rotate(color[sample[part]], angle_index[part], self.num_rotations),
-                rotate(height[sample[part]], angle_index[part], self.num_rotations))
-            for p_slot, primitive in enumerate(primitives):
-                maps = self._run(runners[primitive], rotated_color, rotated_height, angle_index[part], before)
-                out[sample[part], p_slot, slot[part]] = maps
+            maps = self._pair_maps(runners, color, height, before, sample[part], angle_index[part], primitives)
+            for p_slot, primitive_maps in enumerate(maps):
+                out[sample[part], p_slot, slot[part]] = primitive_maps
         return out
 
     def q_values_at(self, obs: dict[str, torch.Tensor], primitives: torch.Tensor, rotations: torch.Tensor) -> torch.Tensor:
@@ -242,14 +243,11 @@ class PushGraspQNetwork(QNetwork):
         one rotated forward per sample. Returns ``(B, S, S)``."""
         color, height, before = self._inputs(obs)
         runners = self._fcn_runners()
-        rotated_color = rotate(color, rotations, self.num_rotations)
-        rotated_height = rotate(height, rotations, self.num_rotations)
         out = color.new_zeros((color.shape[0], self.size, self.size))
         for primitive in range(self.num_primitives):
             chosen = torch.nonzero(primitives == primitive, as_tuple=True)[0]
             if len(chosen):
-                inputs = self._trunk_inputs(rotated_color[chosen], rotated_height[chosen])
-                maps = self._run(runners[primitive], *inputs, rotations[chosen], before)
+                (maps,) = self._pair_maps(runners, color, height, before, chosen, rotations[chosen], [primitive])
                 out = out.index_put((chosen,), maps)
         return out
 

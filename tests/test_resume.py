@@ -1,0 +1,126 @@
+"""Training runs that stop and resume: checkpoints, faithful resumes, the env in a worker."""
+
+from __future__ import annotations
+
+
+
+from sb3_pushgrasp import PushGraspDQN
+from sb3_pushgrasp.cli import main
+from toolkit_helpers import TINY_ENTRY, read_csv, tiny_config
+
+
+def test_resume_after_interrupt_continues_without_gap_or_duplicate(tmp_path):
+    run = tmp_path / "run"
+    interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtFifthStep")
+    assert main(["train", "--config", interrupted, "--log-dir", str(run), "--timesteps", "12"]) == 130
+    assert (run / "checkpoints" / "model_5_steps.zip").exists() and not (run / "model.zip").exists()
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "12", "--resume"]) == 0
+    steps = [int(r["step"]) for r in read_csv(run / "actions.csv")]
+    assert steps == list(range(1, 13))
+    assert PushGraspDQN.load(run / "model.zip").num_timesteps == 12
+
+
+def monitor_rows(path) -> list[list[str]]:
+    """monitor.csv's episode rows without the wall-clock column."""
+    lines = path.read_text().splitlines()[2:]
+    return [line.split(",")[:2] + line.split(",")[3:] for line in lines]
+
+
+def test_resume_is_faithful_same_rows_as_an_uninterrupted_run(tmp_path, capsys):
+    """Interrupted at step 6 (Ctrl-C) and resumed, a run logs exactly the rows of one that ran
+    through: the same scenes, actions, rewards and episodes (the episode in progress is replayed)."""
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    args = ["--timesteps", "14", "--checkpoint-every", "100"]
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(whole), *args]) == 0
+    interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtSixthStep")
+    assert main(["train", "--config", interrupted, "--log-dir", str(split), *args]) == 130
+    assert (split / "checkpoints" / "model_6_steps.zip").exists()
+    capsys.readouterr()
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(split), *args, "--resume"]) == 0
+    assert "resumed from step 6" in capsys.readouterr().out
+    assert read_csv(split / "actions.csv") == read_csv(whole / "actions.csv")
+    assert monitor_rows(split / "monitor.csv") == monitor_rows(whole / "monitor.csv")
+    assert len({(r["episode"], r["primitive"], r["pixel_row"], r["pixel_col"]) for r in read_csv(whole / "actions.csv")}) > 3
+
+    # A hard kill after step 22 (no model.zip; the last checkpoint is step 16): actions.csv and
+    # monitor.csv (an episode ended at step 20) are cut back to step 16 and redone once.
+    whole22, killed = tmp_path / "whole22", tmp_path / "killed"
+    args22 = ["--timesteps", "22", "--checkpoint-every", "8"]
+    ten = tiny_config(tmp_path, env_kwargs={**TINY_ENTRY["env_kwargs"], "max_steps": 10})  # episodes of 10 actions
+    assert main(["train", "--config", ten, "--log-dir", str(whole22), *args22]) == 0
+    assert main(["train", "--config", ten, "--log-dir", str(killed), *args22]) == 0
+    assert {p.name for p in (killed / "checkpoints").glob("model_*_steps.zip")} == {"model_8_steps.zip",
+                                                                                    "model_16_steps.zip"}
+    (killed / "model.zip").unlink()
+    assert len(monitor_rows(killed / "monitor.csv")) == 2  # episodes ended at steps 10 and 20
+    assert main(["train", "--config", ten, "--log-dir", str(killed), *args22, "--resume"]) == 0
+    assert read_csv(killed / "actions.csv") == read_csv(whole22 / "actions.csv")
+    assert monitor_rows(killed / "monitor.csv") == monitor_rows(whole22 / "monitor.csv")
+
+
+def test_env_in_a_worker_process_gives_the_same_run_and_resumes(tmp_path, capsys):
+    """--env-process (the env steps in a SubprocVecEnv worker while the next batch's targets are
+    computed) logs the rows of an in-process run, and an interrupted one resumes exactly, the
+    episode in progress replayed in the worker. One torch thread, so values agree bit for bit."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        whole, split = tmp_path / "whole", tmp_path / "split"
+        args = ["--timesteps", "12", "--checkpoint-every", "100"]
+        assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(whole), *args]) == 0
+        interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtSixthStep")
+        assert main(["train", "--config", interrupted, "--log-dir", str(split), *args, "--env-process"]) == 130
+        capsys.readouterr()
+        assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(split), *args, "--resume",
+                     "--env-process"]) == 0
+        assert "resumed from step 6" in capsys.readouterr().out
+    finally:
+        torch.set_num_threads(threads)
+    assert read_csv(split / "actions.csv") == read_csv(whole / "actions.csv")
+    assert monitor_rows(split / "monitor.csv") == monitor_rows(whole / "monitor.csv")
+
+
+def test_resume_from_a_checkpoint_made_before_resume_states_and_compact_buffers(tmp_path, capsys):
+    """Old checkpoints: a DictReplayBuffer pickle and no state file. They resume, from a fresh scene."""
+    import pickle
+
+    from stable_baselines3.common.buffers import DictReplayBuffer
+
+    from sb3_pushgrasp.buffers import CompactReplayBuffer
+
+    run = tmp_path / "run"
+    interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtFifthStep")
+    assert main(["train", "--config", interrupted, "--log-dir", str(run), "--timesteps", "8"]) == 130
+    folder = run / "checkpoints"
+    compact = pickle.loads((folder / "model_replay_buffer_5_steps.pkl").read_bytes())
+    old = DictReplayBuffer(compact.buffer_size, compact.observation_space, compact.action_space, device="cpu")
+    for pos in range(compact.pos):
+        obs = {k: v[None] for k, v in compact._decode(int(compact.obs_ids[pos, 0])).items()}
+        nxt = {k: v[None] for k, v in compact._decode(int(compact.next_ids[pos, 0])).items()}
+        old.add(obs, nxt, compact.actions[pos], compact.rewards[pos], compact.dones[pos], [{}])
+    (folder / "model_replay_buffer_5_steps.pkl").write_bytes(pickle.dumps(old))
+    (folder / "state_5_steps.pkl").unlink()
+    capsys.readouterr()
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "8", "--resume"]) == 0
+    assert "no saved random state, so a fresh scene follows" in capsys.readouterr().out
+    assert [int(r["step"]) for r in read_csv(run / "actions.csv")] == list(range(1, 9))
+    model = PushGraspDQN.load(run / "model.zip")
+    assert model.num_timesteps == 8
+    assert isinstance(CompactReplayBuffer.from_buffer(old), CompactReplayBuffer)
+
+
+def test_checkpoints_come_at_absolute_multiples_after_a_resume_and_by_the_clock(tmp_path):
+    run = tmp_path / "run"
+    interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtFifthStep")
+    assert main(["train", "--config", interrupted, "--log-dir", str(run), "--timesteps", "9", "--checkpoint-every", "4"]) == 130
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "9",
+                 "--checkpoint-every", "4", "--resume"]) == 0
+    names = {p.name for p in (run / "checkpoints").glob("model_*_steps.zip")}
+    assert names == {"model_4_steps.zip", "model_5_steps.zip", "model_8_steps.zip"}  # 8, not 5 + 4
+    clock = tmp_path / "clock"
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(clock), "--timesteps", "3",
+                 "--checkpoint-every", "100", "--checkpoint-minutes", "1e-9"]) == 0
+    assert {p.name for p in (clock / "checkpoints").glob("model_*_steps.zip")} == {
+        "model_1_steps.zip", "model_2_steps.zip"}  # each between two actions; step 3 ends the run: model.zip
