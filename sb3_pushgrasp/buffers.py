@@ -163,6 +163,23 @@ class CompactReplayBuffer(DictReplayBuffer):
             rewards=self.to_torch(self._normalize_reward(self.rewards[batch_inds, env_indices].reshape(-1, 1), env)),
         )
 
+    def draw(self, batch_size: int, newest: int | None = None, stored: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The ``(slots, envs)`` of a batch, drawn with the same calls to NumPy's global generator,
+        in the same order, as SB3's ``ReplayBuffer.sample``: slots uniform among the ``stored`` ones
+        (default: those filled now), then an env per slot. ``newest``: the first slot replaced by
+        this one (VPG's habit of learning from each action right after it). Drawn ahead (while the
+        env steps) and then read with :meth:`samples_at`, a batch is the one ``sample`` would have given."""
+        if stored is None:
+            stored = self.buffer_size if self.full else self.pos
+        slots = np.random.randint(0, stored, size=batch_size)
+        if newest is not None:
+            slots[0] = newest
+        return slots, np.random.randint(0, high=self.n_envs, size=(batch_size,))
+
+    def samples_at(self, slots: np.ndarray, envs: np.ndarray, env: VecNormalize | None = None) -> DictReplayBufferSamples:
+        """The transitions at ``slots`` of ``envs`` (from :meth:`draw`)."""
+        return self._get_samples(slots, env=env, env_indices=envs)
+
     def next_frame_ids(self, batch_inds: np.ndarray, env_indices: np.ndarray) -> np.ndarray:
         """Frame ids of the next observations at slots ``batch_inds`` of envs ``env_indices``."""
         return self.next_ids[batch_inds, env_indices].copy()

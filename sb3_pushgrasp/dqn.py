@@ -152,30 +152,23 @@ class PushGraspDQN(DQN):
         return self.codec.split(actions)
 
     def _sample(self, batch_size: int) -> Any:
-        """A training batch: SB3's uniform draw, whose first row is the newest transition where
-        ``train_on_newest`` (of one env, drawn as SB3 draws envs, when there are several); the
-        same random numbers are drawn either way. The batch drawn ahead for this step while the
-        env stepped (:meth:`_prefetch_next_batch`) is used where there is one."""
+        """A training batch: the buffer's uniform draw (SB3's), whose first row is the newest
+        transition where ``train_on_newest``. The batch drawn ahead for this step while the env
+        stepped (:meth:`_prefetch_next_batch`) is used where there is one: the same draw."""
         buffer = self.replay_buffer
         assert buffer is not None
         drawn, self._drawn_batch = self._drawn_batch, None
         if drawn is not None and drawn[0] == self.num_timesteps and len(drawn[1]) == batch_size:
-            return buffer._get_samples(drawn[1], env=self._vec_normalize_env, env_indices=drawn[2])
+            return buffer.samples_at(drawn[1], drawn[2], env=self._vec_normalize_env)
         if not self.train_on_newest:
             return buffer.sample(batch_size, env=self._vec_normalize_env)
-        stored = buffer.buffer_size if buffer.full else buffer.pos
-        indices = self._draw_slots(batch_size, stored, newest=(buffer.pos - 1) % buffer.buffer_size)
-        return buffer._get_samples(indices, env=self._vec_normalize_env)
-
-    def _draw_slots(self, batch_size: int, stored: int, newest: int) -> np.ndarray:
-        """``batch_size`` buffer slots drawn uniformly among the ``stored`` ones, as
-        ``ReplayBuffer.sample`` draws them, the first replaced by the ``newest`` slot where
-        ``train_on_newest``. One draw for :meth:`_sample` and :meth:`_prefetch_next_batch`, so
-        both make the same calls to NumPy's global generator."""
+        newest = (buffer.pos - 1) % buffer.buffer_size
+        if isinstance(buffer, CompactReplayBuffer):
+            return buffer.samples_at(*buffer.draw(batch_size, newest), env=self._vec_normalize_env)
+        stored = buffer.buffer_size if buffer.full else buffer.pos  # an SB3 buffer: its own draw, its first row replaced
         slots = np.random.randint(0, stored, size=batch_size)
-        if self.train_on_newest:
-            slots[0] = newest
-        return slots
+        slots[0] = newest
+        return buffer._get_samples(slots, env=self._vec_normalize_env)
 
     def _targets(self, replay_data: Any) -> torch.Tensor:
         discounts = replay_data.discounts if getattr(replay_data, "discounts", None) is not None else self.gamma
@@ -244,9 +237,9 @@ class PushGraspDQN(DQN):
                                         log_interval)
 
     def _prefetch_next_batch(self) -> None:
-        """While the env steps: draw the batch the train step after this step will use (the same
-        calls to NumPy's global generator, in the same order, as :meth:`_sample` then makes), and
-        compute the target values of its rows that are already stored (not the newest)."""
+        """While the env steps: draw the batch the train step after this step will use (the
+        buffer's :meth:`~sb3_pushgrasp.buffers.CompactReplayBuffer.draw`, as :meth:`_sample` would
+        draw it then), and compute the target values of its rows that are already stored (not the newest)."""
         buffer = self.replay_buffer
         assert isinstance(buffer, CompactReplayBuffer)
         steps_after = self.num_timesteps + 1
@@ -254,8 +247,7 @@ class PushGraspDQN(DQN):
             return  # no train step follows this one
         newest = buffer.pos  # the slot this step's transition goes into
         stored = buffer.buffer_size if buffer.full or newest + 1 == buffer.buffer_size else newest + 1
-        slots = self._draw_slots(self.batch_size, stored, newest)
-        envs = np.random.randint(0, high=buffer.n_envs, size=(len(slots),))
+        slots, envs = buffer.draw(self.batch_size, newest if self.train_on_newest else None, stored)
         self._drawn_batch = (steps_after, slots, envs)
         stored = slots != newest
         if not stored.any():

@@ -61,6 +61,26 @@ def test_samples_equal_dict_replay_buffer(buffer_size):
     assert compact.frames_stored <= compact.size() + episodes_held
 
 
+@pytest.mark.parametrize("buffer_size", [7, 400])
+def test_a_batch_drawn_ahead_is_the_batch_sample_gives(buffer_size):
+    """``draw`` then ``samples_at`` (the DQN draws while the env steps, reads after) makes the calls
+    to NumPy's global generator that SB3's ``sample`` makes: the same batch, the same state after."""
+    compact = filled(CompactReplayBuffer, buffer_size, list(episodes(40, np.random.default_rng(1))))
+    np.random.seed(5)
+    expected = compact.sample(6)
+    after_sample = np.random.get_state()[1].copy()
+    np.random.seed(5)
+    slots, envs = compact.draw(6)
+    assert np.array_equal(np.random.get_state()[1], after_sample)
+    got = compact.samples_at(slots, envs)
+    for key in ("color", "height"):
+        assert torch.equal(got.next_observations[key], expected.next_observations[key])
+    assert torch.equal(got.actions, expected.actions) and torch.equal(got.rewards, expected.rewards)
+    newest = (compact.pos - 1) % compact.buffer_size
+    np.random.seed(5)
+    assert compact.draw(6, newest=newest)[0][0] == newest
+
+
 def test_pickle_round_trip_and_conversion_of_an_old_buffer():
     steps = list(episodes(10, np.random.default_rng(1)))
     plain, compact = filled(DictReplayBuffer, 20, steps), filled(CompactReplayBuffer, 20, steps)
