@@ -22,6 +22,8 @@ from stable_baselines3.common.buffers import BaseBuffer, DictReplayBuffer
 from stable_baselines3.common.type_aliases import DictReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
+from sb3_pushgrasp.info import NO_FUTURE_VALUE
+
 __all__ = ["CompactReplayBuffer"]
 
 Frame = tuple[bytes, ...]  # one compressed array per observation key, in the space's key order
@@ -65,6 +67,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         self.rewards = np.zeros(slots, dtype=np.float32)
         self.dones = np.zeros(slots, dtype=np.float32)
         self.timeouts = np.zeros(slots, dtype=np.float32)
+        self.no_future = np.zeros(slots, dtype=np.float32)  # info["no_future_value"]: no bootstrapped future
         self.obs_ids = np.full(slots, -1, dtype=np.int64)
         self.next_ids = np.full(slots, -1, dtype=np.int64)
         self._keys = list(observation_space.spaces)
@@ -110,6 +113,12 @@ class CompactReplayBuffer(DictReplayBuffer):
             return self._hold(pending[0])
         return self._hold(self._store(observation))
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle; a buffer saved before ``no_future`` existed gets it as all zeros."""
+        self.__dict__.update(state)
+        if "no_future" not in state:
+            self.no_future = np.zeros_like(self.dones)
+
     # -- SB3's buffer interface -------------------------------------------------------------------
     def add(  # type: ignore[override]
         self,
@@ -135,6 +144,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         self.dones[self.pos] = np.array(done)
         if self.handle_timeout_termination:
             self.timeouts[self.pos] = np.array([info.get("TimeLimit.truncated", False) for info in infos])
+        self.no_future[self.pos] = np.array([bool(info.get(NO_FUTURE_VALUE, False)) for info in infos])
         self.pos += 1
         if self.pos == self.buffer_size:
             self.full = True
@@ -155,6 +165,8 @@ class CompactReplayBuffer(DictReplayBuffer):
         observations = self._stack(self.obs_ids[batch_inds, env_indices], env)
         next_observations = self._stack(self.next_ids[batch_inds, env_indices], env)
         dones = self.dones[batch_inds, env_indices] * (1 - self.timeouts[batch_inds, env_indices])
+        # The target of a step without future value is its reward alone, as at an episode's end.
+        dones = np.maximum(dones, self.no_future[batch_inds, env_indices])
         return DictReplayBufferSamples(
             observations=observations,
             actions=self.to_torch(self.actions[batch_inds, env_indices]),
@@ -213,7 +225,8 @@ class CompactReplayBuffer(DictReplayBuffer):
     def stored_bytes(self) -> int:
         """Bytes held: compressed frames plus the per-slot arrays (actions, rewards, flags, ids)."""
         frames = sum(len(blob) for frame in self._frames.values() for blob in frame)
-        arrays = sum(a.nbytes for a in (self.actions, self.rewards, self.dones, self.timeouts, self.obs_ids, self.next_ids))
+        arrays = sum(a.nbytes for a in (self.actions, self.rewards, self.dones, self.timeouts, self.no_future, self.obs_ids,
+                                        self.next_ids))
         return frames + arrays
 
     @classmethod

@@ -25,3 +25,8 @@ PushGrasp-v0: &dqn
 PushGraspSingleView-v0: *dqn
 GraspOnly-v0: *dqn
 PushGraspSingleReward-v0: *dqn
+# The project's method (docs/design.md §6a): pushes paid only for a gain in graspability, and a push
+# that gained nothing learnt with no future value. gamma 0.5 as VPG's until the pilot (issue 28) chooses.
+PushGraspGain-v0:
+  <<: *dqn
+  gamma: 0.5

@@ -30,3 +30,8 @@ PushGrasp-v0: &fast
 PushGraspSingleView-v0: *fast
 GraspOnly-v0: *fast
 PushGraspSingleReward-v0: *fast
+# The project's method (docs/design.md §6a): pushes paid only for a gain in graspability, and a push
+# that gained nothing learnt with no future value. gamma 0.5 as VPG's until the pilot (issue 28) chooses.
+PushGraspGain-v0:
+  <<: *fast
+  gamma: 0.5

@@ -32,3 +32,8 @@ PushGrasp-v0: &paper
 PushGraspSingleView-v0: *paper
 GraspOnly-v0: *paper
 PushGraspSingleReward-v0: *paper
+# The project's method (docs/design.md §6a): pushes paid only for a gain in graspability, and a push
+# that gained nothing learnt with no future value. gamma 0.5 as VPG's until the pilot (issue 28) chooses.
+PushGraspGain-v0:
+  <<: *paper
+  gamma: 0.5

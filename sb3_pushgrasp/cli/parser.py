@@ -7,13 +7,13 @@ import os
 from typing import Any
 
 from sb3_pushgrasp.cli import commands as handlers
+from sb3_pushgrasp.envs.registration import PAPER_ENV_IDS as PAPER_METHODS
 from sb3_pushgrasp.sim.scene_families import scenario_help
 
 __all__ = ["DESCRIPTIONS", "PAPER_METHODS", "build_parser"]
 
 PROGRAM_DESCRIPTION = "The ``sb3-pushgrasp`` command line (also ``python -m sb3_pushgrasp``)."
 
-PAPER_METHODS = ("PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0")
 DESCRIPTIONS = {
     "train": "Train PushGraspDQN with the config entry of the env id (default "
              "zoo_configs/pushgrasp_dqn_<profile>.yml): progress lines, metrics (actions.csv), checkpoints "

@@ -10,8 +10,13 @@ from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 
-__all__ = ["DEFAULT_BANDS", "ChangeReward", "PiecewiseReward", "lost_objects"]
+from sb3_pushgrasp.info import NO_FUTURE_VALUE
+from sb3_pushgrasp.vision.graspability import graspable_pairs
+from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT
+
+__all__ = ["DEFAULT_BANDS", "NO_FUTURE_VALUE", "ChangeReward", "GraspabilityReward", "PiecewiseReward", "lost_objects"]
 
 # (low, high, reward) on the rate of pixel change tau; the last band includes its upper bound.
 DEFAULT_BANDS: tuple[tuple[float, float, float], ...] = ((0.10, 0.24, 0.3), (0.24, 0.40, 0.5), (0.40, 1.00, 0.7))
@@ -100,4 +105,65 @@ class ChangeReward(gym.Wrapper):
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         observation, _, terminated, truncated, info = self.env.step(action)
+        return observation, self.reward(info), terminated, truncated, info
+
+
+class GraspabilityReward(PiecewiseReward):
+    """The project's reward (docs/design.md §6a): the paper's piecewise reward, except that a push
+    earns its band only where it made grasps possible.
+
+    A push *gains* when the graspable (rotation, pixel) pairs of the height map
+    (:func:`~sb3_pushgrasp.vision.graspability.graspable_pairs`: both open pads land on nothing
+    above the fingertips) rose by at least ``min_gain`` of the occupied pairs before it. A push
+    that gained nothing earns ``push_otherwise`` (-0.1), and its info says ``no_future_value``: a
+    learner that honours it (:class:`~sb3_pushgrasp.buffers.CompactReplayBuffer`, PushGraspDQN's
+    default) learns that step's reward alone, so pushing about without progress is worth nothing
+    later. Grasps and lost objects are paid as by :class:`PiecewiseReward`. Adds to ``info``:
+    ``graspable_pairs`` (after the step, or None after a grasp), ``graspability_gain`` (a push's
+    rise as a share of the occupied pairs before it) and ``no_future_value``.
+
+    :param min_gain: the rise that counts as a gain (default 0.02: 2 % of the occupied pairs).
+    :param num_rotations: the closing directions the measure tries (the env's own by default 16).
+    :param resolution: metres per heightmap pixel (default: the default workspace's width / S).
+    Other arguments are :class:`PiecewiseReward`'s.
+    """
+
+    def __init__(self, env: gym.Env, min_gain: float = 0.02, num_rotations: int = 16, resolution: float | None = None,
+                 **piecewise: Any) -> None:
+        super().__init__(env, **piecewise)
+        if not (isinstance(min_gain, (int, float)) and 0 < min_gain <= 1):
+            raise ValueError(f"min_gain must be in (0, 1], got {min_gain!r}")
+        size = env.observation_space["height"].shape[-1]  # type: ignore[index]
+        self.min_gain = float(min_gain)
+        self.num_rotations = num_rotations
+        self.resolution = resolution if resolution is not None else (DEFAULT_BOUNDS.x[1] - DEFAULT_BOUNDS.x[0]) / size
+        self._height: np.ndarray | None = None
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        observation, info = self.env.reset(**kwargs)
+        self._height = np.asarray(observation["height"][0])
+        return observation, info
+
+    def gain(self, before: np.ndarray, after: np.ndarray) -> tuple[int, float]:
+        """Graspable pairs after, and their rise from ``before`` as a share of the occupied pairs
+        before (``(S, S)`` height maps, metres)."""
+        pairs_before = int(graspable_pairs(before, self.resolution, self.num_rotations).sum())
+        pairs_after = int(graspable_pairs(after, self.resolution, self.num_rotations).sum())
+        occupied = int(np.count_nonzero(before > OCCUPIED_HEIGHT)) * self.num_rotations
+        return pairs_after, (pairs_after - pairs_before) / max(occupied, 1)
+
+    def reward(self, info: dict[str, Any]) -> float:
+        if info["primitive"] == "push" and not lost_objects(info) and info["graspability_gain"] < self.min_gain:
+            info[NO_FUTURE_VALUE] = True
+            return self.push_otherwise
+        return super().reward(info)
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        if self._height is None:
+            raise RuntimeError("call reset() before step()")
+        observation, _, terminated, truncated, info = self.env.step(action)
+        after = np.asarray(observation["height"][0])
+        pairs, gain = self.gain(self._height, after) if info["primitive"] == "push" else (None, 0.0)
+        info.update(graspable_pairs=pairs, graspability_gain=gain, **{NO_FUTURE_VALUE: False})
+        self._height = after
         return observation, self.reward(info), terminated, truncated, info

@@ -23,6 +23,7 @@ __all__ = ["draw_world_action", "figure_to_rgb", "label_colour", "pyplot", "top_
 ACTION_COLOR = "#ff2020"
 METHOD_COLOURS = {  # the four methods of Fig. 5 look the same in every figure
     "PushGrasp-v0": "C0", "PushGraspSingleView-v0": "C1", "GraspOnly-v0": "C2", "PushGraspSingleReward-v0": "C3",
+    "PushGraspGain-v0": "C4",
 }
 
 

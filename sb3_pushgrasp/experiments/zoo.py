@@ -19,7 +19,7 @@ __all__ = ["ALGO_NAME", "SCRIPTS", "register_with_zoo", "run_zoo", "sample_pushg
 
 ALGO_NAME = "pushgrasp_dqn"
 SCRIPTS = ("train", "enjoy", "record-video")
-ENV_IDS_WITH_BANDS = ("PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0")  # the piecewise-reward ids
+ENV_IDS_WITH_BANDS = ("PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspGain-v0")  # piecewise bands
 
 
 GAMMAS = (0.5, 0.6, 0.7, 0.8, 0.9)  # the paper uses 0.6

@@ -1,0 +1,127 @@
+"""The project's reward (docs/design.md §6a): graspability from the height map, pushes paid only
+for a gain in it, and a push that gained nothing learnt with no future value."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from sb3_pushgrasp.buffers import CompactReplayBuffer
+from sb3_pushgrasp.envs.registration import ENV_IDS, PAPER_ENV_IDS, make_push_grasp_env
+from sb3_pushgrasp.envs.wrappers import GraspabilityReward
+from sb3_pushgrasp.info import NO_FUTURE_VALUE
+from sb3_pushgrasp.vision.graspability import graspable_pairs
+
+SIZE, RESOLUTION, ROTATIONS = 112, 0.448 / 112, 16  # the fast profile's map: 4 mm pixels
+CUBE = 10  # a 4 cm cube is 10 pixels
+
+
+def table(*cubes: tuple[int, int], size: int = CUBE, height: float = 0.04) -> np.ndarray:
+    """A height map with square blocks whose top-left pixels are ``cubes`` (row, col)."""
+    h = np.zeros((SIZE, SIZE), np.float32)
+    for row, col in cubes:
+        h[row:row + size, col:col + size] = height
+    return h
+
+
+def closing_axes(mask: np.ndarray) -> set[int]:
+    return {int(r) for r in np.nonzero(mask)[0]}
+
+
+def test_a_lone_cube_is_graspable_at_its_centre_at_every_rotation():
+    pairs = graspable_pairs(table((50, 50)), RESOLUTION, ROTATIONS)
+    assert pairs[:, 55, 55].all()
+    assert not pairs[:, 30, 30].any()  # bare table: nothing to grasp
+    assert not graspable_pairs(np.zeros((SIZE, SIZE)), RESOLUTION, ROTATIONS).any()
+
+
+@pytest.mark.parametrize("side", range(8))
+def test_a_neighbour_blocks_the_closing_directions_that_point_at_it(side):
+    """A neighbour 0.4 cm away in each of eight directions: the grasps closing towards it (within
+    the pads' width) are blocked, those across it stay open."""
+    angle = 2 * math.pi * side / 8
+    offset = (round(math.sin(angle) * (CUBE + 1)), round(math.cos(angle) * (CUBE + 1)))
+    pairs = graspable_pairs(table((50, 50), (50 + offset[0], 50 + offset[1])), RESOLUTION, ROTATIONS)
+    at_centre = closing_axes(pairs[:, 55, 55])
+    towards = {(2 * side) % ROTATIONS, (2 * side + 8) % ROTATIONS}  # rotation r closes along 2 pi r / 16
+    across = {(2 * side + 4) % ROTATIONS, (2 * side + 12) % ROTATIONS}
+    assert not towards & at_centre and across <= at_centre, (side, sorted(at_centre))
+
+
+def test_a_low_neighbour_leaves_room_for_the_fingertips():
+    """Fingertips go 3 cm below the top of a 4 cm cube: a 5 mm high neighbour is under them."""
+    h = table((50, 50))
+    h[50:60, 61:71] = 0.005  # below the occupancy threshold too: bare table to the env
+    assert graspable_pairs(h, RESOLUTION, ROTATIONS)[:, 55, 55].all()
+
+
+def gain_wrapper() -> GraspabilityReward:
+    env = make_push_grasp_env("task", heightmap_size=SIZE, num_rotations=4, camera_image_size=(64, 48), num_objects=1)
+    return GraspabilityReward(env)
+
+
+def test_separating_touching_blocks_gains_and_is_paid_its_band():
+    wrapper = gain_wrapper()
+    try:
+        together, apart = table((50, 40), (50, 51)), table((50, 30), (50, 61))
+        pairs, gain = wrapper.gain(together, apart)
+        assert gain >= wrapper.min_gain and pairs == graspable_pairs(apart, RESOLUTION, ROTATIONS).sum()
+        push = {"primitive": "push", "objects_out_step": 0, "change_ratio": 0.3, "graspability_gain": gain}
+        assert wrapper.reward(push) == 0.5 and not push.get(NO_FUTURE_VALUE)
+        # The same blocks moved together, or a lone block moved about: no gain, -0.1, no future value.
+        for before, after in ((apart, together), (table((50, 30)), table((20, 70)))):
+            info = {**push, "graspability_gain": wrapper.gain(before, after)[1]}
+            assert wrapper.reward(info) == -0.1 and info[NO_FUTURE_VALUE] is True
+        lost = {**push, "graspability_gain": 1.0, "objects_out_step": 1}
+        assert wrapper.reward(lost) == -0.1 and not lost.get(NO_FUTURE_VALUE)  # paid as the paper pays it
+    finally:
+        wrapper.close()
+
+
+def test_on_the_env_a_push_at_bare_table_has_no_future_and_a_grasp_is_the_papers():
+    env = gym.make("PushGraspGain-v0", heightmap_size=32, num_rotations=4, camera_image_size=(64, 48), num_objects=2)
+    try:
+        env.reset(seed=3)
+        codec = env.unwrapped.codec
+        height = env.unwrapped.heightmap.height
+        row, col = np.unravel_index(np.argmin(height + (np.arange(32) < 4)[:, None]), height.shape)  # bare table
+        _, reward, _, _, info = env.step(codec.encode("push", 0, int(row), int(col)))
+        assert (reward, info[NO_FUTURE_VALUE]) == (-0.1, True) and info["graspability_gain"] <= 0
+        _, reward, _, _, info = env.step(codec.encode("grasp", 1, int(row), int(col)))
+        assert reward == (1.0 if info["grasp_success"] else -1.0) and info[NO_FUTURE_VALUE] is False
+    finally:
+        env.close()
+
+
+def test_the_replay_buffer_learns_a_step_without_future_as_terminal():
+    from gymnasium import spaces
+
+    space = spaces.Dict({"color": spaces.Box(0, 255, (3, 4, 4), np.uint8), "height": spaces.Box(0, 1, (1, 4, 4), np.float32)})
+    buffer = CompactReplayBuffer(10, space, spaces.Discrete(8), device="cpu")
+    rng = np.random.default_rng(0)
+    for step in range(6):
+        obs = {"color": rng.integers(0, 255, (1, 3, 4, 4), dtype=np.uint8), "height": rng.random((1, 1, 4, 4), np.float32)}
+        nxt = {"color": rng.integers(0, 255, (1, 3, 4, 4), dtype=np.uint8), "height": rng.random((1, 1, 4, 4), np.float32)}
+        buffer.add(obs, nxt, np.array([[1]]), np.array([0.5]), np.array([False]), [{NO_FUTURE_VALUE: step % 2 == 1}])
+    samples = buffer.samples_at(np.arange(6), np.zeros(6, dtype=int))
+    assert samples.dones.reshape(-1).tolist() == [0.0, 1.0, 0.0, 1.0, 0.0, 1.0]
+    state = buffer.__dict__.copy()
+    del state["no_future"]  # a buffer pickled before the flag existed
+    old = CompactReplayBuffer.__new__(CompactReplayBuffer)
+    old.__setstate__(state)
+    assert not old.no_future.any()
+
+
+def test_the_papers_four_ids_are_the_papers_and_ours_is_registered_beside_them():
+    assert PAPER_ENV_IDS == ("PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0")
+    assert {env_id: ENV_IDS[env_id]["reward"] for env_id in PAPER_ENV_IDS} == {
+        "PushGrasp-v0": "piecewise", "PushGraspSingleView-v0": "piecewise", "GraspOnly-v0": "piecewise",
+        "PushGraspSingleReward-v0": "change"}
+    assert ENV_IDS["PushGraspGain-v0"] == {"cameras": "dual", "primitives": ("push", "grasp"), "reward": "graspability"}
+    env = gym.make("PushGrasp-v0", heightmap_size=32, num_rotations=4, camera_image_size=(64, 48))
+    with pytest.raises(ValueError, match=r"min_gain must be in \(0, 1\], got 0"):
+        GraspabilityReward(env, min_gain=0)
+    env.close()
