@@ -156,3 +156,22 @@ def test_challenging_suite_ships_commented_files_that_build_whole():
     assert np.abs(offsets).max() <= 0.003 and np.abs(offsets).max() > 0
     drawn = generate_scene("challenging", np.random.default_rng(2))
     assert len(drawn.objects) >= 4
+
+
+def test_a_blend_draws_each_episodes_family_by_share_and_names_bad_parts():
+    import collections
+
+    from sb3_pushgrasp.sim.scene_families import generate_scene, parse_blend, scene_family
+
+    assert parse_blend("random:3,packed:1") == {"random": 0.75, "packed": 0.25}
+    assert parse_blend("random") is None and parse_blend("3U+3K") is None
+    rng = np.random.default_rng(0)
+    drawn = collections.Counter(generate_scene("random:3,packed:1", rng, 4).scenario for _ in range(400))
+    assert set(drawn) == {"random", "packed"} and 0.68 < drawn["random"] / 400 < 0.82
+    same = [generate_scene("random:1,packed:1", np.random.default_rng(9), 4) for _ in range(2)]
+    assert same[0] == same[1]  # the same seed, the same scene
+    assert scene_family("random:1,packed:1").files() == []  # drawn, not played file by file
+    for bad, named in (("random:1,pile:2", "unknown: \\['pile'\\]"), ("random:0,packed:0", "not all 0"),
+                       ("random:1,random:2", "distinct")):
+        with pytest.raises(ValueError, match=named):
+            scene_family(bad)

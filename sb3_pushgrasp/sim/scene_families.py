@@ -2,8 +2,9 @@
 the docstrings and the evaluation (docs/design.md §10a).
 
 A family turns a seeded ``numpy.random.Generator`` into a :class:`~sb3_pushgrasp.sim.scene_spec.SceneSpec`.
-Named families live in :data:`SCENE_FAMILIES` (``register_scene_family`` adds one); two more kinds
-of name are understood without registering: a mix such as ``"3U+3K"`` and a scene-file path.
+Named families live in :data:`SCENE_FAMILIES` (``register_scene_family`` adds one); three more kinds
+of name are understood without registering: a blend such as ``"random:3,packed:1"``, a mix such as
+``"3U+3K"`` and a scene-file path.
 """
 
 from __future__ import annotations
@@ -23,11 +24,12 @@ from sb3_pushgrasp.sim.scene_generators import covering_scene, gathering_scene, 
 from sb3_pushgrasp.sim.scene_spec import SceneSpec
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
 
-__all__ = ["CHALLENGING", "MAX_OBJECTS", "SCENARIOS", "SCENE_FAMILIES", "SceneFamily", "generate_scene", "parse_mix",
-           "register_scene_family", "scenario_help", "scene_family"]
+__all__ = ["CHALLENGING", "MAX_OBJECTS", "SCENARIOS", "SCENE_FAMILIES", "SceneFamily", "generate_scene", "parse_blend",
+           "parse_mix", "register_scene_family", "scenario_help", "scene_family"]
 
 CHALLENGING = "challenging"  # the name of the shipped suite of hand-designed arrangements
 MIX_PATTERN = re.compile(r"^(\d+)U\+(\d+)K$")
+BLEND_PART = re.compile(r"^([a-z_]+):(\d+(?:\.\d+)?)$")
 MAX_OBJECTS = 30
 
 #: ``(rng, num_objects, object_set, bounds) -> SceneSpec``; ``object_set`` is a resolved list of
@@ -108,15 +110,45 @@ def _mix_family(name: str, novel: int, known: int) -> SceneFamily:
     return SceneFamily(name, f"{novel} novel and {known} known shapes placed apart (num_objects ignored)", generate)
 
 
+def parse_blend(scenario: str) -> dict[str, float] | None:
+    """``"random:3,packed:1"`` -> ``{"random": 0.75, "packed": 0.25}`` (registered families and their
+    shares of the episodes); None where it is not a blend. ``ValueError`` for an unknown family."""
+    parts = [BLEND_PART.match(part.strip()) for part in scenario.split(",")]
+    if len(parts) < 2 or not all(parts):
+        return None
+    weights = {m.group(1): float(m.group(2)) for m in parts if m}
+    unknown = sorted(set(weights) - set(SCENE_FAMILIES))
+    if unknown or len(weights) < len(parts) or sum(weights.values()) <= 0:
+        raise ValueError(f"blend {scenario!r}: each part must be a distinct registered family with a weight, not all 0; "
+                         f"unknown: {unknown}; registered: {', '.join(SCENE_FAMILIES)}")
+    total = sum(weights.values())
+    return {name: weight / total for name, weight in weights.items()}
+
+
+def _blend_family(name: str, shares: dict[str, float]) -> SceneFamily:
+    families, probabilities = [SCENE_FAMILIES[n] for n in shares], list(shares.values())
+
+    def generate(rng: np.random.Generator, num_objects: int, object_set: list[str] | None,
+                 bounds: WorkspaceBounds) -> SceneSpec:
+        family = families[int(rng.choice(len(families), p=probabilities))]
+        return family.generate(rng, num_objects, object_set, bounds)
+    summary = "each episode one of " + ", ".join(f"{n} ({share:.0%})" for n, share in shares.items())
+    return SceneFamily(name, summary, generate)
+
+
 def _file_family(path: str) -> SceneFamily:
     return SceneFamily(path, "the scene file, as written", lambda *_: read_scene_file(path), files=lambda: [path])
 
 
 def scene_family(scenario: str) -> SceneFamily:
-    """The family a ``scenario`` names: a registered name, a mix like ``"3U+3K"`` or a scene file."""
+    """The family a ``scenario`` names: a registered name, a blend of them like ``"random:3,packed:1"``
+    (a training mixture: each episode's family drawn by share), a mix like ``"3U+3K"`` or a scene file."""
     if isinstance(scenario, str):
         if scenario in SCENE_FAMILIES:
             return SCENE_FAMILIES[scenario]
+        blend = parse_blend(scenario)
+        if blend is not None:
+            return _blend_family(scenario, blend)
         mix = parse_mix(scenario)
         if mix is not None:
             return _mix_family(scenario, *mix)
@@ -126,8 +158,9 @@ def scene_family(scenario: str) -> SceneFamily:
 
 
 def scenario_help() -> str:
-    """``"random, gathering, covering, packed, challenging, a mix like '3U+3K', or a scene file path"``."""
-    return f"{', '.join(SCENE_FAMILIES)}, a mix like '3U+3K', or a scene file path"
+    """``"random, gathering, covering, packed, challenging, a blend like 'random:3,packed:1', a mix
+    like '3U+3K', or a scene file path"``."""
+    return f"{', '.join(SCENE_FAMILIES)}, a blend like 'random:3,packed:1', a mix like '3U+3K', or a scene file path"
 
 
 def generate_scene(scenario: str, rng: np.random.Generator, num_objects: int = 10,
