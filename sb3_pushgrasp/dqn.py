@@ -10,12 +10,13 @@ import torch.nn.functional as F
 from stable_baselines3 import DQN
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule, TrainFreq, TrainFrequencyUnit
-from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
 
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
+from sb3_pushgrasp.vec_env import BeforeStepWait
 from sb3_pushgrasp.vision.heightmap import OCCUPIED_HEIGHT  # "object" exploration picks pixels above it
 
 __all__ = ["EXPLORATIONS", "LOSSES", "PushGraspDQN"]
@@ -45,6 +46,9 @@ class PushGraspDQN(DQN):
         drawn uniformly as SB3 does. VPG, whose trainer the paper uses, learns from each action
         right after it; drawing it only by chance lets the greedy policy repeat a failed grasp on
         an unchanged scene until a sample happens to hold it.
+    :param grasp_first: for this many first steps every action is a grasp, greedy or exploring
+        (Xu et al. 2021 train grasping first, then pushing against it); 0 (default): from the start
+        the primitive is chosen.
     :param overlap_env_step: while the env steps in another process, draw the next train step's
         batch (the same random numbers SB3 would draw just after the step) and compute the
         target-network values of its rows already in the buffer, on ``max(1, threads - 1)`` torch
@@ -83,12 +87,18 @@ class PushGraspDQN(DQN):
         grasp_symmetry: bool = False,
         train_on_newest: bool = True,
         overlap_env_step: bool | str = "auto",
+        grasp_first: int = 0,
         **kwargs: Any,
     ) -> None:
         if exploration not in EXPLORATIONS:
             raise ValueError(f"unknown exploration {exploration!r}; allowed: {', '.join(EXPLORATIONS)}")
         if loss not in LOSSES:
             raise ValueError(f"unknown loss {loss!r}; allowed: {', '.join(LOSSES)}")
+        if isinstance(grasp_first, bool) or not isinstance(grasp_first, int) or grasp_first < 0:
+            raise ValueError(f"grasp_first must be a number of steps >= 0, got {grasp_first!r}")
+        if grasp_first and exploration == "uniform":
+            raise ValueError("grasp_first needs exploration 'object' or 'primitive' (a uniform draw ignores primitives)")
+        self.grasp_first = grasp_first
         if not isinstance(overlap_env_step, bool) and overlap_env_step != "auto":
             raise ValueError(f"overlap_env_step must be 'auto', True or False, got {overlap_env_step!r}")
         self.overlap_env_step = overlap_env_step
@@ -146,10 +156,6 @@ class PushGraspDQN(DQN):
         ``("push", "grasp")`` (both, or grasp only): grasp is the last primitive."""
         net = self.q_net
         return ActionCodec(PRIMITIVE_NAMES[-net.num_primitives:], net.num_rotations, net.size, net.size)
-
-    def _decode(self, actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Flat actions ``(B,)`` -> primitive ``(B,)``, rotation ``(B,)``, flat pixel index ``(B,)``."""
-        return self.codec.split(actions)
 
     def _sample(self, batch_size: int) -> Any:
         """A training batch: the buffer's uniform draw (SB3's), whose first row is the newest
@@ -232,7 +238,7 @@ class PushGraspDQN(DQN):
     def collect_rollouts(self, env: VecEnv, callback: Any, train_freq: TrainFreq, replay_buffer: Any,
                          action_noise: Any = None, learning_starts: int = 0, log_interval: int | None = None) -> Any:
         if self._overlaps(env, train_freq):
-            env = _BeforeStepWait(env, self._prefetch_next_batch)
+            env = BeforeStepWait(env, self._prefetch_next_batch)
         return super().collect_rollouts(env, callback, train_freq, replay_buffer, action_noise, learning_starts,
                                         log_interval)
 
@@ -263,7 +269,7 @@ class PushGraspDQN(DQN):
 
     def _current(self, observations: dict[str, torch.Tensor], actions: torch.Tensor) -> torch.Tensor:
         """Q of the executed actions ``(B,)``, computing only their primitive and rotation."""
-        primitive, rotation, pixel = self._decode(actions)
+        primitive, rotation, pixel = self.codec.split(actions)
         maps = self.q_net.q_values_at(observations, primitive, rotation).flatten(1)
         return maps.gather(1, pixel[:, None]).reshape(-1)
 
@@ -272,7 +278,7 @@ class PushGraspDQN(DQN):
 
     def _symmetric_grasps(self, replay_data: Any, target: torch.Tensor) -> tuple[dict, torch.Tensor, torch.Tensor] | None:
         """Grasps of the batch at the opposite rotation (same pixel, same target), or None."""
-        primitive, rotation, pixel = self._decode(replay_data.actions.reshape(-1).long())
+        primitive, rotation, pixel = self.codec.split(replay_data.actions.reshape(-1).long())
         codec = self.codec
         chosen = torch.nonzero(primitive == codec.primitive_index("grasp"), as_tuple=True)[0]
         if self.q_net.num_rotations % 2 or len(chosen) == 0:
@@ -324,20 +330,34 @@ class PushGraspDQN(DQN):
             for b in np.nonzero(explore)[0]:
                 occupied = np.nonzero(heights[b] > OCCUPIED_HEIGHT)[0]
                 pixel = np.random.choice(occupied) if len(occupied) else np.random.randint(codec.pixels)
-                primitive, rotation = np.random.randint(net.num_primitives), np.random.randint(net.num_rotations)
+                primitive, rotation = self._explored_primitive(), np.random.randint(net.num_rotations)
                 actions[b] = codec.join(primitive, rotation, pixel)
             return actions
         with torch.no_grad():
             q = net(obs_tensor).view(batch, net.num_primitives, per_primitive).cpu().numpy()
-        actions = q.reshape(batch, -1).argmax(axis=1)
+        actions = self._best(q)
         for b in np.nonzero(explore)[0]:
-            primitive = np.random.randint(net.num_primitives)
+            primitive = self._explored_primitive()
             actions[b] = primitive * per_primitive + int(q[b, primitive].argmax())
         return actions
 
+    def _grasps_only(self) -> bool:
+        return self.num_timesteps < self.grasp_first
+
+    def _explored_primitive(self) -> int:
+        """The primitive of an exploring action: at random, or grasp (the last) while grasps come first."""
+        return self.q_net.num_primitives - 1 if self._grasps_only() else int(np.random.randint(self.q_net.num_primitives))
+
+    def _best(self, q: np.ndarray) -> np.ndarray:
+        """Greedy flat actions from Q ``(B, P, R * S * S)``: over every primitive, or over grasps only."""
+        if not self._grasps_only():
+            return q.reshape(len(q), -1).argmax(axis=1)
+        return (q.shape[1] - 1) * q.shape[2] + q[:, -1].argmax(axis=1)
+
     def _greedy(self, obs_tensor: dict[str, torch.Tensor]) -> np.ndarray:
         with torch.no_grad():
-            return self.q_net(obs_tensor).argmax(dim=1).cpu().numpy()
+            q = self.q_net(obs_tensor)
+        return self._best(q.view(len(q), self.q_net.num_primitives, -1).cpu().numpy())
 
     def predict(
         self,
@@ -363,22 +383,3 @@ class PushGraspDQN(DQN):
         assert self._last_obs is not None and isinstance(self._last_obs, dict)
         actions = self._explore(self._last_obs, np.ones(n_envs, dtype=bool))  # warm-up: always explore
         return actions, actions
-
-
-class _BeforeStepWait(VecEnvWrapper):
-    """``venv`` with ``hook()`` run after the actions are sent and before waiting for the step
-    (for an env stepping in another process, the hook runs while it steps)."""
-
-    def __init__(self, venv: VecEnv, hook: Any) -> None:
-        super().__init__(venv)
-        self._hook = hook
-
-    def reset(self) -> Any:
-        return self.venv.reset()
-
-    def step_async(self, actions: np.ndarray) -> None:
-        self.venv.step_async(actions)
-
-    def step_wait(self) -> Any:
-        self._hook()
-        return self.venv.step_wait()

@@ -277,3 +277,23 @@ def test_every_batch_holds_the_newest_transition_and_draws_the_rest_as_sb3_does(
     model.train_on_newest = False
     np.random.seed(3)
     torch.testing.assert_close(model._sample(4).actions, uniform.actions)
+
+
+@pytest.mark.parametrize("exploration", ["object", "primitive"])
+def test_grasp_first_acts_only_by_grasps_for_its_steps(exploration):
+    """Xu et al.'s grasp-first phase: every action of the first ``grasp_first`` steps is a grasp,
+    greedy or exploring; afterwards pushes come back."""
+    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(SIZE, ROTATIONS), policy_kwargs=TINY_POLICY, seed=0,
+                         exploration=exploration, grasp_first=25, learning_starts=5, batch_size=2, buffer_size=60,
+                         exploration_initial_eps=0.9, exploration_final_eps=0.9)
+    model.set_logger(configure(None, []))
+    model.learn(60)
+    primitives, _, _ = model.codec.split(model.replay_buffer.actions[:60, 0, 0].astype(np.int64))
+    assert (primitives[:25] == 1).all()
+    assert (primitives[25:] == 0).sum() > 5  # eps 0.9: about half of the later actions push
+    with pytest.raises(ValueError, match="grasp_first needs exploration"):
+        PushGraspDQN("PushGraspPolicy", BlockGraspEnv(SIZE, ROTATIONS), policy_kwargs=TINY_POLICY, exploration="uniform",
+                     grasp_first=5)
+    with pytest.raises(ValueError, match="grasp_first must be a number of steps >= 0, got -1"):
+        PushGraspDQN("PushGraspPolicy", BlockGraspEnv(SIZE, ROTATIONS), policy_kwargs=TINY_POLICY, grasp_first=-1)
+
