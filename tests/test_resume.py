@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+from pathlib import Path
+
 
 
 from sb3_pushgrasp import PushGraspDQN
@@ -14,10 +18,17 @@ def test_resume_after_interrupt_continues_without_gap_or_duplicate(tmp_path):
     interrupted = tiny_config(tmp_path, callback="interrupt.InterruptAtFifthStep")
     assert main(["train", "--config", interrupted, "--log-dir", str(run), "--timesteps", "12"]) == 130
     assert (run / "checkpoints" / "model_5_steps.zip").exists() and not (run / "model.zip").exists()
+    # run.json names the code that trained the run; a resume under other code is added, not overwritten.
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent, capture_output=True, text=True)
+    record = json.loads((run / "run.json").read_text())
+    assert record["code"]["commit"] == head.stdout.strip() and isinstance(record["code"]["dirty"], bool)
+    (run / "run.json").write_text(json.dumps({**record, "code": {"commit": "0" * 40, "dirty": False}}))
     assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "12", "--resume"]) == 0
     steps = [int(r["step"]) for r in read_csv(run / "actions.csv")]
     assert steps == list(range(1, 13))
     assert PushGraspDQN.load(run / "model.zip").num_timesteps == 12
+    resumed = json.loads((run / "run.json").read_text())
+    assert resumed["code"]["commit"] == "0" * 40 and resumed["resumed_with"] == [record["code"]]
 
 
 def monitor_rows(path) -> list[list[str]]:

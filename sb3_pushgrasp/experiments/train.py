@@ -273,10 +273,41 @@ def _stop_on_ctrl_c(checkpoints: RunCheckpoints) -> Iterator[None]:
 
 
 def _write_run_file(log_dir: str, config: TrainConfig, profile: str, path: str, seed: int, total: int) -> None:
+    """``run.json``: the run's settings and the code that trained it (``code``: the commit it
+    started at; ``resumed_with``: the commits of resumes under other code)."""
     record = {"env_id": config.env_id, "profile": profile, "config": _portable_path(path), "seed": seed,
               "timesteps": total, **{k: v for k, v in asdict(config).items() if k != "env_id"}}
-    with open(os.path.join(log_dir, "run.json"), "w", encoding="utf-8") as handle:
+    run_file, earlier, now = os.path.join(log_dir, "run.json"), None, code_version()
+    if os.path.exists(run_file):  # a resume: keep where the run began
+        with open(run_file, encoding="utf-8") as handle:
+            earlier = json.load(handle)
+    record["code"] = earlier.get("code", now) if earlier else now
+    resumed = list(earlier.get("resumed_with", [])) if earlier else []
+    if now != record["code"] and now not in resumed:
+        resumed.append(now)
+    if resumed:
+        record["resumed_with"] = resumed
+    with open(run_file, "w", encoding="utf-8") as handle:
         json.dump(record, handle, indent=2, default=str)
+
+
+def code_version() -> dict[str, Any]:
+    """``{"commit": ..., "dirty": ...}`` of the git checkout this package runs from, or the
+    package version where it is not one (an installed wheel)."""
+    import subprocess
+
+    from sb3_pushgrasp import __version__
+
+    folder = os.path.dirname(os.path.abspath(__file__))
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=folder, capture_output=True, text=True, timeout=10)
+        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=folder,
+                                capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return {"version": __version__}
+    if commit.returncode != 0:
+        return {"version": __version__}
+    return {"commit": commit.stdout.strip(), "dirty": bool(status.stdout.strip()), "version": __version__}
 
 
 def _portable_path(path: str) -> str:
