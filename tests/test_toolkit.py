@@ -334,6 +334,7 @@ def test_each_method_keeps_its_colour_across_figures():
 
     actions_figure, sweep_figure = {}, {}
     assert [label_colour(name, actions_figure) for name in ("GraspOnly-v0", "my run", "PushGrasp-v0", "other")] == [
-        "C2", "C4", "C0", "C5"]
+        "C2", "C5", "C0", "C6"]  # C4 is the project's method's, free or not
     assert label_colour("PushGrasp-v0", sweep_figure) == "C0" and label_colour("GraspOnly-v0", sweep_figure) == "C2"
-    assert label_colour("my run", actions_figure) == "C4"  # remembered within a figure
+    assert label_colour("PushGraspGain-v0", sweep_figure) == "C4"
+    assert label_colour("my run", actions_figure) == "C5"  # remembered within a figure
