@@ -14,14 +14,14 @@ from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
 
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer
+from sb3_pushgrasp.exploration import explore_at_objects
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 from sb3_pushgrasp.vec_env import BeforeStepWait
-from sb3_pushgrasp.vision.heightmap import OCCUPIED_HEIGHT  # "object" exploration picks pixels above it
 
 __all__ = ["EXPLORATIONS", "LOSSES", "PushGraspDQN"]
 
-EXPLORATIONS = ("primitive", "uniform", "object")
+EXPLORATIONS = ("primitive", "uniform", "object", "beside")
 LOSSES = ("huber", "mse")
 
 
@@ -38,7 +38,8 @@ class PushGraspDQN(DQN):
         contact it lets the greedy map settle on empty table (grasp-only, seed 0: 4 % grasp
         success over actions 250-500, against 34 % with ``"object"``; docs/usage.md, "Exploration under
         realistic contact"). ``"uniform"`` (SB3's): a uniformly random action. The warm-up before
-        ``learning_starts`` explores with the same rule, as if eps were 1.
+        ``learning_starts`` explores with the same rule, as if eps were 1. ``"beside"``: grasps as
+        ``"object"``, pushes from the table beside an object towards it (:mod:`sb3_pushgrasp.exploration`).
     :param double_q: choose the next action with the online network, value it with the target one.
     :param loss: ``"huber"`` (SB3's) or ``"mse"`` (the paper's eq. 4).
     :param grasp_symmetry: also train the opposite rotation of each grasp on the same target.
@@ -324,14 +325,11 @@ class PushGraspDQN(DQN):
         obs_tensor = cast(dict[str, torch.Tensor], self.policy.obs_to_tensor(observation)[0])
         batch, codec = len(explore), self.codec
         per_primitive = codec.num_rotations * codec.pixels
-        if self.exploration == "object":
+        if self.exploration in ("object", "beside"):
             actions = self._greedy(obs_tensor) if not explore.all() else np.zeros(batch, dtype=np.int64)
-            heights = np.asarray(observation["height"]).reshape(batch, -1)
+            heights = np.asarray(observation["height"]).reshape(batch, codec.height, codec.width)
             for b in np.nonzero(explore)[0]:
-                occupied = np.nonzero(heights[b] > OCCUPIED_HEIGHT)[0]
-                pixel = np.random.choice(occupied) if len(occupied) else np.random.randint(codec.pixels)
-                primitive, rotation = self._explored_primitive(), np.random.randint(net.num_rotations)
-                actions[b] = codec.join(primitive, rotation, pixel)
+                actions[b] = explore_at_objects(heights[b], codec, self._explored_primitive, self.exploration == "beside")
             return actions
         with torch.no_grad():
             q = net(obs_tensor).view(batch, net.num_primitives, per_primitive).cpu().numpy()

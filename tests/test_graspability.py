@@ -125,3 +125,39 @@ def test_the_papers_four_ids_are_the_papers_and_ours_is_registered_beside_them()
     with pytest.raises(ValueError, match=r"min_gain must be in \(0, 1\], got 0"):
         GraspabilityReward(env, min_gain=0)
     env.close()
+
+
+def test_beside_pushes_start_on_the_table_near_an_object_and_go_towards_it():
+    from sb3_pushgrasp.exploration import push_beside
+
+    height = table((50, 50))
+    np.random.seed(0)
+    for _ in range(50):
+        rotation, pixel = push_beside(height, ROTATIONS)
+        row, col = divmod(pixel, SIZE)
+        assert height[row, col] == 0  # on the table, not on the cube
+        nearest = np.hypot(np.clip(row, 50, 59) - row, np.clip(col, 50, 59) - col)
+        assert 4 <= nearest <= 8  # 1.6-3.2 cm, in 4 mm pixels
+        angle = 2 * math.pi * rotation / ROTATIONS
+        ahead = (row + 6 * math.sin(angle), col + 6 * math.cos(angle))  # 2.4 cm along the push
+        assert np.hypot(ahead[0] - 54.5, ahead[1] - 54.5) < np.hypot(row - 54.5, col - 54.5)  # closer to the cube
+    assert push_beside(np.zeros((SIZE, SIZE)), ROTATIONS) is None
+
+
+def test_beside_exploration_pushes_from_the_table_and_grasps_on_objects():
+    from fake_env import BlockGraspEnv
+    from stable_baselines3.common.logger import configure
+
+    from sb3_pushgrasp import PushGraspDQN
+
+    env = BlockGraspEnv(32, 4, block=6)
+    model = PushGraspDQN("PushGraspPolicy", env, exploration="beside", seed=0, learning_starts=40, buffer_size=40,
+                         policy_kwargs=dict(num_rotations=4, backbone="small"))
+    model.set_logger(configure(None, []))
+    model.learn(40)  # all warm-up: every action explores
+    buffer = model.replay_buffer
+    primitives, _, pixels = model.codec.split(buffer.actions[:40, 0, 0].astype(np.int64))
+    heights = np.stack([buffer.frames(buffer.obs_ids[k:k + 1, 0])["height"][0, 0].numpy() for k in range(40)])
+    on_object = heights.reshape(40, -1)[np.arange(40), pixels] > 0.01
+    assert on_object[primitives == 1].all() and not on_object[primitives == 0].any()
+    assert 0 < (primitives == 0).sum() < 40
