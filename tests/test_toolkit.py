@@ -309,7 +309,12 @@ def test_actions_table_counts_grasps_pushes_and_repeated_failures(tmp_path, caps
     assert (second["first"], second["last"], second["grasps"], second["rewarded_push_share"]) == (4, 6, 1, 0.5)
     assert second["repeat_after_failed_grasp"] == 0.0
     assert main(["actions", str(tmp_path), "--block", "3", "--plot", str(tmp_path / "blocks.png")]) == 0
-    assert "| 1–3 | 3 | 33% | 0% | — | 33% |" in capsys.readouterr().out
+    assert "| 1–3 | 3 | 33% | 0% | — | 33% |\n" in capsys.readouterr().out  # no monitor.csv: no episode columns
+    (tmp_path / "monitor.csv").write_text('#{"t_start": 0}\nr,l,t,objects_grasped,num_objects\n'
+                                          "1,2,0.1,3,3\n-1,1,0.2,1,3\n2,3,0.3,3,3\n")  # episodes end at steps 2, 3, 6
+    assert main(["actions", str(tmp_path), "--block", "3"]) == 0
+    table = capsys.readouterr().out
+    assert "| 1–3 | 3 | 33% | 0% | — | 33% | 2 | 50% |" in table and "| 4–6 | 1 | 0% | 67% | 50% | 0% | 1 | 100% |" in table
     import cv2
 
     assert cv2.imread(str(tmp_path / "blocks.png")).shape == (400, 1100, 3)  # two panels, 11 x 4 in at 100 dpi

@@ -2,12 +2,15 @@
 
 Per block of actions: grasp attempts and their success, the share of pushes and of pushes that
 were rewarded, and the share of actions that repeat a grasp which just failed (same primitive,
-rotation and pixel on the next action). These show a policy stuck on one failing grasp, or one
-that keeps pushing, long before the rolling success says why it is low.
+rotation and pixel on the next action); with the run's ``monitor.csv``, the episodes that ended in
+the block and the share of them that cleared the table (every placed object grasped). These show
+a policy stuck on one failing grasp, or one that keeps pushing, long before the rolling success
+says why it is low.
 """
 
 from __future__ import annotations
 
+import csv
 import os
 from collections.abc import Sequence
 from typing import Any
@@ -16,7 +19,7 @@ import numpy as np
 
 from sb3_pushgrasp.experiments.plot import read_actions, run_label
 
-__all__ = ["action_blocks", "format_action_blocks", "plot_action_blocks"]
+__all__ = ["action_blocks", "episode_ends", "format_action_blocks", "plot_action_blocks"]
 
 
 LINE_STYLES = ("-", "--", ":", "-.")
@@ -26,11 +29,27 @@ def _same_action(a: dict[str, str], b: dict[str, str]) -> bool:
     return all(a[key] == b[key] for key in ("primitive", "rotation", "pixel_row", "pixel_col"))
 
 
-def action_blocks(rows: Sequence[dict[str, str]], block: int = 250) -> list[dict[str, Any]]:
+def episode_ends(log_dir: str) -> list[tuple[int, bool]] | None:
+    """``(last step, cleared)`` of each episode in the run's ``monitor.csv`` (one env: the steps are
+    the running sum of episode lengths; cleared: every placed object grasped); None without the file."""
+    path = os.path.join(log_dir, "monitor.csv")
+    if not os.path.isfile(path):
+        return None
+    with open(path, newline="", encoding="utf-8") as handle:
+        next(handle)  # SB3's JSON header line
+        episodes = list(csv.DictReader(handle))
+    ends = np.cumsum([int(e["l"]) for e in episodes])
+    return [(int(end), int(e["objects_grasped"]) == int(e["num_objects"])) for end, e in zip(ends, episodes, strict=True)]
+
+
+def action_blocks(rows: Sequence[dict[str, str]], block: int = 250,
+                  episodes: Sequence[tuple[int, bool]] | None = None) -> list[dict[str, Any]]:
     """One summary per ``block`` consecutive rows of ``actions.csv``: ``first``/``last`` step,
     ``actions``, ``grasps``, ``grasp_success`` (None without grasps), ``push_share``,
     ``rewarded_push_share`` (pushes with reward > 0, of all pushes; None without pushes) and
-    ``repeat_after_failed_grasp`` (of all actions)."""
+    ``repeat_after_failed_grasp`` (of all actions); with ``episodes`` (:func:`episode_ends`),
+    ``episodes_ended`` in the block and ``cleared`` (their share that cleared the table; None
+    without an ending)."""
     if block < 1:
         raise ValueError(f"block must be >= 1 action, got {block}")
     blocks = []
@@ -48,6 +67,10 @@ def action_blocks(rows: Sequence[dict[str, str]], block: int = 250) -> list[dict
             "rewarded_push_share": sum(float(r["reward"]) > 0 for r in pushes) / len(pushes) if pushes else None,
             "repeat_after_failed_grasp": repeats / len(part),
         })
+        if episodes is not None:
+            first, last = blocks[-1]["first"], blocks[-1]["last"]
+            ended = [cleared for end, cleared in episodes if first <= end <= last]
+            blocks[-1].update(episodes_ended=len(ended), cleared=sum(ended) / len(ended) if ended else None)
     return blocks
 
 
@@ -57,12 +80,18 @@ def _percent(value: float | None) -> str:
 
 def format_action_blocks(log_dir: str, block: int = 250) -> str:
     """A Markdown table of :func:`action_blocks` for one run folder."""
-    lines = [f"{log_dir}", "", "| actions | grasps | grasp success | pushes | rewarded pushes | repeats of a failed grasp |",
-             "| --- | --- | --- | --- | --- | --- |"]
-    for entry in action_blocks(read_actions(log_dir), block):
-        lines.append(f"| {entry['first']}–{entry['last']} | {entry['grasps']} | {_percent(entry['grasp_success'])} | "
-                     f"{_percent(entry['push_share'])} | {_percent(entry['rewarded_push_share'])} | "
-                     f"{_percent(entry['repeat_after_failed_grasp'])} |")
+    episodes = episode_ends(log_dir)
+    header = "| actions | grasps | grasp success | pushes | rewarded pushes | repeats of a failed grasp |"
+    if episodes is not None:
+        header += " episodes ended | tables cleared |"
+    lines = [f"{log_dir}", "", header, "|" + " --- |" * header.count(" | ") + " --- |"]
+    for entry in action_blocks(read_actions(log_dir), block, episodes):
+        line = (f"| {entry['first']}–{entry['last']} | {entry['grasps']} | {_percent(entry['grasp_success'])} | "
+                f"{_percent(entry['push_share'])} | {_percent(entry['rewarded_push_share'])} | "
+                f"{_percent(entry['repeat_after_failed_grasp'])} |")
+        if episodes is not None:
+            line += f" {entry['episodes_ended']} | {_percent(entry['cleared'])} |"
+        lines.append(line)
     return "\n".join(lines)
 
 

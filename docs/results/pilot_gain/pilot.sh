@@ -1,23 +1,40 @@
 #!/usr/bin/env bash
-# Issue 28's pilot: 2 designs x 2 seeds x 3000 actions of PushGraspGain-v0 at the fast profile,
+# Issue 28's pilot: designs x 2 seeds x 3000 actions of PushGraspGain-v0 at the fast profile,
 # compared by training-time figures only. Restartable: a finished run (model.zip) is skipped, a
-# checkpointed one resumed. Two runs at a time, one torch thread each (a 2-core CPU).
-#   A: zoo_configs/pushgrasp_dqn_fast.yml (gamma 0.5)      B: docs/results/pilot_gain/symmetry.yml (+ grasp_symmetry)
-# Run from the repository root: nohup docs/results/pilot_gain/pilot.sh > runs/pilot_gain.log 2>&1 &
+# checkpointed one resumed. Two runs at a time, one torch thread each (a 2-core CPU). A finished
+# run's small files (actions.csv, monitor.csv, run.json, its log) are copied next to this script,
+# to be committed; the checkpoints stay in runs/.
+#   A: zoo_configs/pushgrasp_dqn_fast.yml (gamma 0.5, exploration "object")
+#   B: symmetry.yml (A + grasp_symmetry)        C: beside.yml (A with exploration "beside")
+# Run from the repository root: nohup docs/results/pilot_gain/pilot.sh [DESIGN ...] > runs/pilot_gain.log 2>&1 &
+# (default designs: A C)
 set -uo pipefail
 cd "$(dirname "$0")/../../.."
 SB3=.venv/bin/sb3-pushgrasp
-run() {  # design config seed
-    local dir="runs/pilot_gain/$1/seed_$3" resume=()
-    [ -f "$dir/model.zip" ] && { echo "$dir finished"; return 0; }
-    [ -d "$dir/checkpoints" ] && ls "$dir"/checkpoints/model_*_steps.zip > /dev/null 2>&1 && resume=(--resume)
-    OMP_NUM_THREADS=1 nice -n 5 "$SB3" train --env PushGraspGain-v0 --config "$2" --seed "$3" --log-dir "$dir" \
-        --checkpoint-every 250 --checkpoint-minutes 10 --progress-seconds 300 "${resume[@]}" > "$dir.log" 2>&1
-    echo "$dir exit $?"
+HERE=docs/results/pilot_gain
+config_of() {
+    case "$1" in
+        A) echo zoo_configs/pushgrasp_dqn_fast.yml ;;
+        B) echo "$HERE/symmetry.yml" ;;
+        C) echo "$HERE/beside.yml" ;;
+        *) echo "unknown design $1 (allowed: A B C)" >&2; return 1 ;;
+    esac
 }
-mkdir -p runs/pilot_gain/A runs/pilot_gain/B
+run() {  # design seed
+    local dir="runs/pilot_gain/$1/seed_$2" kept="$HERE/$1/seed_$2" resume=() config
+    config=$(config_of "$1") || return 1
+    if [ ! -f "$dir/model.zip" ]; then
+        mkdir -p "$dir"
+        ls "$dir"/checkpoints/model_*_steps.zip > /dev/null 2>&1 && resume=(--resume)
+        OMP_NUM_THREADS=1 nice -n 5 "$SB3" train --env PushGraspGain-v0 --config "$config" --seed "$2" --log-dir "$dir" \
+            --checkpoint-every 250 --checkpoint-minutes 10 --progress-seconds 300 "${resume[@]}" >> "$dir.log" 2>&1
+        echo "$dir exit $?"
+    fi
+    [ -f "$dir/model.zip" ] && mkdir -p "$kept" && cp "$dir"/{actions.csv,monitor.csv,run.json} "$dir.log" "$kept/"
+}
+designs=("$@")
+[ ${#designs[@]} -eq 0 ] && designs=(A C)
 for seed in 0 1; do
-    run A zoo_configs/pushgrasp_dqn_fast.yml "$seed" &
-    run B docs/results/pilot_gain/symmetry.yml "$seed" &
+    for design in "${designs[@]}"; do run "$design" "$seed" & done
     wait
 done
