@@ -18,13 +18,13 @@ from typing import Any
 import numpy as np
 import torch
 from gymnasium import spaces
-from stable_baselines3.common.buffers import BaseBuffer, DictReplayBuffer
+from stable_baselines3.common.buffers import BaseBuffer, DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.type_aliases import DictReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_pushgrasp.info import NO_FUTURE_VALUE
 
-__all__ = ["CompactReplayBuffer"]
+__all__ = ["CompactReplayBuffer", "sample_newest_first"]
 
 Frame = tuple[bytes, ...]  # one compressed array per observation key, in the space's key order
 
@@ -68,6 +68,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         self.dones = np.zeros(slots, dtype=np.float32)
         self.timeouts = np.zeros(slots, dtype=np.float32)
         self.no_future = np.zeros(slots, dtype=np.float32)  # info["no_future_value"]: no bootstrapped future
+        self.surprise = np.full(slots, np.nan, dtype=np.float32)  # |TD error| at the slot's last train step
         self.obs_ids = np.full(slots, -1, dtype=np.int64)
         self.next_ids = np.full(slots, -1, dtype=np.int64)
         self._keys = list(observation_space.spaces)
@@ -114,10 +115,12 @@ class CompactReplayBuffer(DictReplayBuffer):
         return self._hold(self._store(observation))
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickle; a buffer saved before ``no_future`` existed gets it as all zeros."""
+        """Unpickle; a buffer saved before ``no_future`` (``surprise``) existed gets it as zeros (NaN)."""
         self.__dict__.update(state)
         if "no_future" not in state:
             self.no_future = np.zeros_like(self.dones)
+        if "surprise" not in state:
+            self.surprise = np.full_like(self.dones, np.nan)
 
     # -- SB3's buffer interface -------------------------------------------------------------------
     def add(  # type: ignore[override]
@@ -145,6 +148,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         if self.handle_timeout_termination:
             self.timeouts[self.pos] = np.array([info.get("TimeLimit.truncated", False) for info in infos])
         self.no_future[self.pos] = np.array([bool(info.get(NO_FUTURE_VALUE, False)) for info in infos])
+        self.surprise[self.pos] = np.nan  # not trained yet
         self.pos += 1
         if self.pos == self.buffer_size:
             self.full = True
@@ -212,6 +216,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         super().reset()
         self.obs_ids.fill(-1)
         self.next_ids.fill(-1)
+        self.surprise.fill(np.nan)
         self._frames.clear()
         self._refs.clear()
         self._pending = [None] * self.n_envs
@@ -246,3 +251,15 @@ class CompactReplayBuffer(DictReplayBuffer):
                         (int(new.next_ids[newest, env]), {k: v[newest, env] for k, v in old.next_observations.items()})
                         for env in range(new.n_envs)]
         return new
+
+
+def sample_newest_first(buffer: ReplayBuffer, batch_size: int, env: VecNormalize | None = None,
+                        newest_first: bool = True) -> Any:
+    """A batch from an SB3 buffer: its own uniform draw, the first row replaced by the newest
+    transition where ``newest_first``."""
+    if not newest_first:
+        return buffer.sample(batch_size, env=env)
+    stored = buffer.buffer_size if buffer.full else buffer.pos
+    slots = np.random.randint(0, stored, size=batch_size)
+    slots[0] = (buffer.pos - 1) % buffer.buffer_size
+    return buffer._get_samples(slots, env=env)

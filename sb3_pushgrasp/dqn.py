@@ -13,10 +13,11 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule, TrainFreq, T
 from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
 
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
-from sb3_pushgrasp.buffers import CompactReplayBuffer
+from sb3_pushgrasp.buffers import CompactReplayBuffer, sample_newest_first
 from sb3_pushgrasp.exploration import explore_at_objects
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
+from sb3_pushgrasp.surprise import surprising_slot
 from sb3_pushgrasp.vec_env import BeforeStepWait
 
 __all__ = ["EXPLORATIONS", "LOSSES", "PushGraspDQN"]
@@ -32,30 +33,24 @@ class PushGraspDQN(DQN):
     rotation (one rotated forward per sample), the target ``r + gamma max_a' Q(s', a'; theta-)``
     over all actions with the target network.
 
-    :param exploration: what an eps step does. ``"object"`` (default): a random primitive and
-        rotation at a random occupied pixel. ``"primitive"`` (VPG's): a random primitive, then its
-        best pixel and rotation; for a grasp-only agent that never explores, and under realistic
-        contact it lets the greedy map settle on empty table (grasp-only, seed 0: 4 % grasp
-        success over actions 250-500, against 34 % with ``"object"``; docs/usage.md, "Exploration under
-        realistic contact"). ``"uniform"`` (SB3's): a uniformly random action. The warm-up before
-        ``learning_starts`` explores with the same rule, as if eps were 1. ``"beside"``: grasps as
-        ``"object"``, pushes from the table beside an object towards it (:mod:`sb3_pushgrasp.exploration`).
+    :param exploration: what an eps step does (docs/design.md §8). ``"object"`` (default): a random
+        primitive and rotation at a random occupied pixel; ``"beside"``: grasps so, pushes from the
+        table beside an object towards it; ``"primitive"`` (VPG's): a random primitive, then its best
+        pixel and rotation; ``"uniform"`` (SB3's). The warm-up before ``learning_starts`` explores so too.
     :param double_q: choose the next action with the online network, value it with the target one.
     :param loss: ``"huber"`` (SB3's) or ``"mse"`` (the paper's eq. 4).
     :param grasp_symmetry: also train the opposite rotation of each grasp on the same target.
-    :param train_on_newest: every batch holds the newest transition, the other ``batch_size - 1``
-        drawn uniformly as SB3 does. VPG, whose trainer the paper uses, learns from each action
-        right after it; drawing it only by chance lets the greedy policy repeat a failed grasp on
-        an unchanged scene until a sample happens to hold it.
+    :param train_on_newest: every batch's first row is the newest transition (VPG learns from each
+        action right after it), the others drawn as SB3 draws them.
+    :param surprise_replay: the second row of each batch is VPG's surprising one: a past action of
+        the newest's primitive with the other outcome, likelier the larger its last TD error
+        (:mod:`sb3_pushgrasp.surprise`); needs ``train_on_newest`` and a ``CompactReplayBuffer``.
     :param grasp_first: for this many first steps every action is a grasp, greedy or exploring
-        (Xu et al. 2021 train grasping first, then pushing against it); 0 (default): from the start
-        the primitive is chosen.
-    :param overlap_env_step: while the env steps in another process, draw the next train step's
-        batch (the same random numbers SB3 would draw just after the step) and compute the
-        target-network values of its rows already in the buffer, on ``max(1, threads - 1)`` torch
-        threads. Nothing learned changes (a test compares whole runs); only one env, one gradient
-        step per env step, no double Q and no VecNormalize. ``"auto"`` (default): where the env is a
-        ``SubprocVecEnv``.
+        (Xu et al. 2021 train grasping first, then pushing against it); 0 (default): off.
+    :param overlap_env_step: while the env steps in another process, draw the next batch (the same
+        random numbers) and compute the target values of its stored rows on ``max(1, threads - 1)``
+        threads; nothing learned changes. One env, one gradient step per step, no double Q, no
+        VecNormalize. ``"auto"`` (default): where the env is a ``SubprocVecEnv``.
     Other arguments are SB3 DQN's; ``replay_buffer_class`` defaults to
     :class:`~sb3_pushgrasp.buffers.CompactReplayBuffer` (each observation stored once, compressed).
     """
@@ -89,6 +84,7 @@ class PushGraspDQN(DQN):
         train_on_newest: bool = True,
         overlap_env_step: bool | str = "auto",
         grasp_first: int = 0,
+        surprise_replay: bool = False,
         **kwargs: Any,
     ) -> None:
         if exploration not in EXPLORATIONS:
@@ -100,6 +96,10 @@ class PushGraspDQN(DQN):
         if grasp_first and exploration == "uniform":
             raise ValueError("grasp_first needs exploration 'object' or 'primitive' (a uniform draw ignores primitives)")
         self.grasp_first = grasp_first
+        if surprise_replay and not train_on_newest:
+            raise ValueError("surprise_replay replays against the newest transition: it needs train_on_newest=True")
+        self.surprise_replay = surprise_replay
+        self._batch_slots: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         if not isinstance(overlap_env_step, bool) and overlap_env_step != "auto":
             raise ValueError(f"overlap_env_step must be 'auto', True or False, got {overlap_env_step!r}")
         self.overlap_env_step = overlap_env_step
@@ -128,6 +128,8 @@ class PushGraspDQN(DQN):
 
     def _setup_model(self) -> None:
         super()._setup_model()
+        if self.surprise_replay and not isinstance(self.replay_buffer, CompactReplayBuffer):
+            raise ValueError(f"surprise_replay needs a CompactReplayBuffer, got {type(self.replay_buffer).__name__}")
         self.q_net_target.refresh_inference_on_notice()  # _on_step reports each target update
         if self.verbose >= 1:  # once per model built or loaded, as SB3 names the device
             print(f"precision: {self.q_net.precision} ({self.policy.precision_reason})")
@@ -160,22 +162,29 @@ class PushGraspDQN(DQN):
 
     def _sample(self, batch_size: int) -> Any:
         """A training batch: the buffer's uniform draw (SB3's), whose first row is the newest
-        transition where ``train_on_newest``. The batch drawn ahead for this step while the env
-        stepped (:meth:`_prefetch_next_batch`) is used where there is one: the same draw."""
+        transition where ``train_on_newest`` and whose second is VPG's surprising one where
+        ``surprise_replay``. The batch drawn ahead for this step while the env stepped
+        (:meth:`_prefetch_next_batch`) is used where there is one: the same draw."""
         buffer = self.replay_buffer
         assert buffer is not None
         drawn, self._drawn_batch = self._drawn_batch, None
-        if drawn is not None and drawn[0] == self.num_timesteps and len(drawn[1]) == batch_size:
-            return buffer.samples_at(drawn[1], drawn[2], env=self._vec_normalize_env)
-        if not self.train_on_newest:
-            return buffer.sample(batch_size, env=self._vec_normalize_env)
         newest = (buffer.pos - 1) % buffer.buffer_size
-        if isinstance(buffer, CompactReplayBuffer):
-            return buffer.samples_at(*buffer.draw(batch_size, newest), env=self._vec_normalize_env)
-        stored = buffer.buffer_size if buffer.full else buffer.pos  # an SB3 buffer: its own draw, its first row replaced
-        slots = np.random.randint(0, stored, size=batch_size)
-        slots[0] = newest
-        return buffer._get_samples(slots, env=self._vec_normalize_env)
+        if not isinstance(buffer, CompactReplayBuffer):  # an SB3 buffer: its own draw
+            return sample_newest_first(buffer, batch_size, self._vec_normalize_env, self.train_on_newest)
+        if drawn is not None and drawn[0] == self.num_timesteps and len(drawn[1]) == batch_size:
+            slots, envs = drawn[1], drawn[2]
+        elif not self.train_on_newest:
+            return buffer.sample(batch_size, env=self._vec_normalize_env)
+        else:
+            slots, envs = buffer.draw(batch_size, newest)
+        if self.surprise_replay and batch_size > 1:
+            stored = buffer.buffer_size if buffer.full else buffer.pos
+            surprising = surprising_slot(buffer, self.codec, newest, stored, int(envs[0]))
+            if surprising is not None:
+                slots, envs = slots.copy(), envs.copy()
+                slots[1], envs[1] = surprising, envs[0]
+        self._batch_slots = (slots, envs)
+        return buffer.samples_at(slots, envs, env=self._vec_normalize_env)
 
     def _targets(self, replay_data: Any) -> torch.Tensor:
         discounts = replay_data.discounts if getattr(replay_data, "discounts", None) is not None else self.gamma
@@ -298,7 +307,11 @@ class PushGraspDQN(DQN):
             replay_data = self._sample(batch_size)
             target = self._targets(replay_data)
             actions = replay_data.actions.reshape(-1).long()
-            loss = self._loss(self._current(replay_data.observations, actions), target)  # type: ignore[arg-type]
+            current = self._current(replay_data.observations, actions)  # type: ignore[arg-type]
+            loss = self._loss(current, target)
+            if self.surprise_replay:  # each slot's |TD error| (sb3_pushgrasp.surprise)
+                surprise = (current - target).abs().detach().cpu().numpy()
+                cast(CompactReplayBuffer, self.replay_buffer).surprise[self._batch_slots] = surprise
             if self.grasp_symmetry:
                 mirrored = self._symmetric_grasps(replay_data, target)
                 if mirrored is not None:
@@ -316,7 +329,8 @@ class PushGraspDQN(DQN):
             self.logger.record("train/target_values_reused", self.target_values_reused / looked_up)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_next_values", "_next_value_version", "_drawn_batch", "_prefetched"]
+        return [*super()._excluded_save_params(), "_next_values", "_next_value_version", "_drawn_batch", "_prefetched",
+                "_batch_slots"]
 
     # -- acting ---------------------------------------------------------------------------------
     def _explore(self, observation: dict[str, np.ndarray], explore: np.ndarray) -> np.ndarray:

@@ -330,8 +330,9 @@ def test_cached_targets_equal_computed_ones_and_follow_the_target_network() -> N
     assert model.target_values_computed == computed + len(set(buffer.last_sampled_next_ids.tolist()))
 
 
-def _learn_on_tiny_pushgrasp(vec_env: str, overlap: bool | str) -> tuple[list[int], list[torch.Tensor], object]:
-    """16 steps of PushGraspDQN on a tiny real PushGrasp-v0, in a DummyVecEnv or a SubprocVecEnv."""
+def _learn_on_tiny_pushgrasp(vec_env: str, overlap: bool | str,
+                             **options: object) -> tuple[list[int], list[torch.Tensor], object]:
+    """16 steps of PushGraspDQN (with ``options``) on a tiny real PushGrasp-v0, in a DummyVecEnv or a SubprocVecEnv."""
     import gymnasium as gym
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -353,7 +354,7 @@ def _learn_on_tiny_pushgrasp(vec_env: str, overlap: bool | str) -> tuple[list[in
             return True
 
     model = PushGraspDQN("PushGraspPolicy", env, seed=0, learning_starts=4, batch_size=3, buffer_size=50,
-                         target_update_interval=5, overlap_env_step=overlap,
+                         target_update_interval=5, overlap_env_step=overlap, **options,
                          policy_kwargs=dict(num_rotations=4, backbone="small", precision="fp32"))
     model.learn(16, callback=Record())
     env.close()
@@ -376,6 +377,11 @@ def test_overlapping_the_env_step_learns_exactly_the_same() -> None:
 def _compare_overlapped_runs() -> None:
     actions, weights, plain = _learn_on_tiny_pushgrasp("dummy", False)
     assert plain.target_values_prefetched == 0 and plain.target_values_computed > 0
+    surprising = _learn_on_tiny_pushgrasp("dummy", False, surprise_replay=True)  # row 1 replaced after the prefetch
+    assert surprising[0] != actions  # the option changes what is learnt ...
+    overlapped_surprising = _learn_on_tiny_pushgrasp("dummy", True, surprise_replay=True)
+    assert overlapped_surprising[0] == surprising[0]  # ... and the overlap still does not
+    assert all(torch.equal(a, b) for a, b in zip(overlapped_surprising[1], surprising[1], strict=True))
     for vec_env, overlap in (("dummy", True), ("subprocess", "auto")):
         overlapped_actions, overlapped_weights, model = _learn_on_tiny_pushgrasp(vec_env, overlap)
         assert overlapped_actions == actions, vec_env
