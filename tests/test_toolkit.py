@@ -15,7 +15,7 @@ from stable_baselines3.common.logger import configure
 from fake_env import BlockGraspEnv
 from sb3_pushgrasp import PushGraspDQN
 from sb3_pushgrasp.callbacks import CSV_COLUMNS, GraspMetricsCallback
-from sb3_pushgrasp.experiments.actions_table import action_blocks
+from sb3_pushgrasp.experiments.actions_table import action_blocks, first_step_at
 from sb3_pushgrasp.cli import main
 from sb3_pushgrasp.experiments.config import load_config, parse_kwargs
 from toolkit_helpers import TINY_ENTRY, read_csv, read_video, tiny_config
@@ -315,6 +315,10 @@ def test_actions_table_counts_grasps_pushes_and_repeated_failures(tmp_path, caps
     assert main(["actions", str(tmp_path), "--block", "3"]) == 0
     table = capsys.readouterr().out
     assert "| 1–3 | 3 | 33% | 0% | — | 33% | 2 | 50% |" in table and "| 4–6 | 1 | 0% | 67% | 50% | 0% | 1 | 100% |" in table
+    rows_read = read_csv(tmp_path / "actions.csv")
+    assert first_step_at(rows_read, 0.5, window=2) == 3 and first_step_at(rows_read, 0.6, window=2) is None
+    assert main(["actions", str(tmp_path), "--summary", "4"]) == 0  # steps 3-6: 2 grasps, 2 pushes, 2 episodes ended
+    assert f"| {tmp_path} | 6 | 2 | 50% | 50% | 50% | 2 | 50% | — |" in capsys.readouterr().out  # ends at 3 (1 of 3), 6
     import cv2
 
     assert cv2.imread(str(tmp_path / "blocks.png")).shape == (400, 1100, 3)  # two panels, 11 x 4 in at 100 dpi

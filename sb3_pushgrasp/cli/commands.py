@@ -133,8 +133,11 @@ def plot_command(args: argparse.Namespace) -> int:
 
 
 def actions_command(args: argparse.Namespace) -> int:
-    from sb3_pushgrasp.experiments.actions_table import format_action_blocks, plot_action_blocks
+    from sb3_pushgrasp.experiments.actions_table import format_action_blocks, format_run_summaries, plot_action_blocks
 
+    if args.summary is not None:
+        print(format_run_summaries(args.log_dirs, args.summary))
+        return 0
     print("\n\n".join(format_action_blocks(log_dir, args.block) for log_dir in args.log_dirs))
     if args.plot:
         print(f"wrote {plot_action_blocks(args.log_dirs, args.plot, args.block)}")

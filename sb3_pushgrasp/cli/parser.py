@@ -174,6 +174,9 @@ def build_parser() -> argparse.ArgumentParser:
     actions.add_argument("log_dirs", nargs="+", help="run folders holding actions.csv")
     actions.add_argument("--block", type=int, default=250, help="actions per row (default: 250)")
     actions.add_argument("--plot", metavar="PNG", help="also draw push share and grasp success per block, one line per run")
+    actions.add_argument("--summary", type=int, metavar="LAST",
+                         help="instead, one row per run over its LAST actions, with the first step at which the rolling "
+                              "grasp success over 200 attempts reached 70 %%")
     actions.set_defaults(handler=handlers.actions_command)
 
     visualize = command("visualize", "one scene with its push and grasp Q maps -> PNG")

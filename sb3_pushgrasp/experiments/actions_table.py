@@ -17,9 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from sb3_pushgrasp.experiments.plot import read_actions, run_label
+from sb3_pushgrasp.experiments.plot import grasp_curve, read_actions, run_label
 
-__all__ = ["action_blocks", "episode_ends", "format_action_blocks", "plot_action_blocks"]
+__all__ = ["action_blocks", "episode_ends", "first_step_at", "format_action_blocks", "format_run_summaries",
+           "plot_action_blocks"]
 
 
 LINE_STYLES = ("-", "--", ":", "-.")
@@ -92,6 +93,32 @@ def format_action_blocks(log_dir: str, block: int = 250) -> str:
         if episodes is not None:
             line += f" {entry['episodes_ended']} | {_percent(entry['cleared'])} |"
         lines.append(line)
+    return "\n".join(lines)
+
+
+def first_step_at(rows: Sequence[dict[str, str]], rate: float, window: int = 200) -> int | None:
+    """The first step at which the rolling grasp success over a full ``window`` of attempts
+    reaches ``rate``; None where it never does."""
+    steps, success = grasp_curve(list(rows), window)
+    reached = np.nonzero(success[window - 1:] >= rate)[0]
+    return int(steps[window - 1 + reached[0]]) if len(reached) else None
+
+
+def format_run_summaries(log_dirs: Sequence[str], last: int = 1000, rate: float = 0.7, window: int = 200) -> str:
+    """A Markdown table, one row per run: its actions, and over its ``last`` actions the figures of
+    :func:`action_blocks`; then the first step at which the rolling success over ``window``
+    attempts reached ``rate`` (:func:`first_step_at`)."""
+    if last < 1:
+        raise ValueError(f"last must be >= 1 action, got {last}")
+    lines = [f"| run | actions | grasps (last {last}) | grasp success | pushes | rewarded pushes | episodes ended | "
+             f"tables cleared | rolling success ≥ {rate:.0%} from step |", "|" + " --- |" * 9]
+    for log_dir in log_dirs:
+        rows = read_actions(log_dir)
+        entry = action_blocks(rows[-last:], last, episode_ends(log_dir) or [])[0]
+        first = first_step_at(rows, rate, window)
+        lines.append(f"| {log_dir} | {len(rows)} | {entry['grasps']} | {_percent(entry['grasp_success'])} | "
+                     f"{_percent(entry['push_share'])} | {_percent(entry['rewarded_push_share'])} | "
+                     f"{entry['episodes_ended']} | {_percent(entry['cleared'])} | {'—' if first is None else first} |")
     return "\n".join(lines)
 
 
