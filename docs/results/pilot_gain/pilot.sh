@@ -6,6 +6,8 @@
 # to be committed; the checkpoints stay in runs/.
 #   A: zoo_configs/pushgrasp_dqn_fast.yml (gamma 0.5, exploration "object")
 #   B: symmetry.yml (A + grasp_symmetry)        C: beside.yml (A with exploration "beside")
+#   D: surprise.yml (A + surprise_replay)       E: grasp_first.yml (A + grasp_first 500)
+#   F: packed_blend.yml (A on scenes "random:3,packed:1")
 # Run from the repository root: nohup docs/results/pilot_gain/pilot.sh [DESIGN ...] > runs/pilot_gain.log 2>&1 &
 # (default designs: A C)
 set -uo pipefail
@@ -17,7 +19,10 @@ config_of() {
         A) echo zoo_configs/pushgrasp_dqn_fast.yml ;;
         B) echo "$HERE/symmetry.yml" ;;
         C) echo "$HERE/beside.yml" ;;
-        *) echo "unknown design $1 (allowed: A B C)" >&2; return 1 ;;
+        D) echo "$HERE/surprise.yml" ;;
+        E) echo "$HERE/grasp_first.yml" ;;
+        F) echo "$HERE/packed_blend.yml" ;;
+        *) echo "unknown design $1 (allowed: A B C D E F)" >&2; return 1 ;;
     esac
 }
 run() {  # design seed

@@ -1,0 +1,28 @@
+# Pilot design F of issue 28: PushGraspGain-v0 at the fast profile (as zoo_configs/pushgrasp_dqn_fast.yml)
+# trained on a blend of scenes: per episode random 3 times in 4, packed once.
+PushGraspGain-v0:
+  n_timesteps: 3000
+  policy: PushGraspPolicy
+  env_kwargs:
+    heightmap_size: 112
+    camera_image_size: [320, 240]
+    num_rotations: 16
+    scenario: "random:3,packed:1"
+  policy_kwargs:
+    num_rotations: 16
+    backbone: small
+    input_zoom: 2
+    precision: auto
+    rotation_chunk: 16
+  learning_rate: 1.0e-4
+  gamma: 0.5
+  buffer_size: 3000
+  learning_starts: 50
+  batch_size: 4
+  train_freq: 1
+  gradient_steps: 1
+  target_update_interval: 100
+  exploration_fraction: 0.5
+  exploration_initial_eps: 0.65
+  exploration_final_eps: 0.1
+  exploration: object
