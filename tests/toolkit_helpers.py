@@ -21,7 +21,7 @@ TINY_ENTRY = {
 
 def tiny_config(tmp_path, **extra) -> str:
     path = tmp_path / "tiny.yml"
-    entries = {env_id: {**TINY_ENTRY, **extra} for env_id in ("PushGrasp-v0", "GraspOnly-v0")}
+    entries = {env_id: {**TINY_ENTRY, **extra} for env_id in ("PushGrasp-v0", "GraspOnly-v0", "PushGraspGain-v0")}
     path.write_text(yaml.safe_dump(entries))
     return str(path)
 

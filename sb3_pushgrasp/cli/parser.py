@@ -7,6 +7,7 @@ import os
 from typing import Any
 
 from sb3_pushgrasp.cli import commands as handlers
+from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
 from sb3_pushgrasp.envs.registration import PAPER_ENV_IDS as PAPER_METHODS
 from sb3_pushgrasp.sim.scene_families import scenario_help
 
@@ -81,7 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
     scene.set_defaults(handler=handlers.scene_command)
 
     train = command("train", "train PushGraspDQN (default: the paper's method, auto profile)")
-    train.add_argument("--env", default="PushGrasp-v0", help="env id (default: PushGrasp-v0)")
+    train.add_argument("--env", default=METHOD_ENV_ID,
+                       help=f"env id (default: {METHOD_ENV_ID}, the project's method; the paper's: PushGrasp-v0)")
     train.add_argument("--config", help="RL-Zoo style YAML (default: zoo_configs/pushgrasp_dqn_<profile>.yml)")
     train.add_argument("--profile", default="auto", choices=["paper", "fast", "auto"],
                        help="auto: paper on CUDA, fast on CPU (default: auto)")

@@ -6,7 +6,7 @@ from typing import Any
 
 import gymnasium as gym
 
-__all__ = ["ENV_IDS", "PAPER_ENV_IDS", "make_push_grasp_env", "register_envs"]
+__all__ = ["ENV_IDS", "METHOD_ENV_ID", "PAPER_ENV_IDS", "make_push_grasp_env", "register_envs"]
 
 REWARDS = ("piecewise", "change", "graspability", "task")
 
@@ -19,6 +19,7 @@ ENV_IDS: dict[str, dict[str, Any]] = {
     "PushGraspGain-v0": {"cameras": "dual", "primitives": ("push", "grasp"), "reward": "graspability"},
 }
 PAPER_ENV_IDS = ("PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0")
+METHOD_ENV_ID = "PushGraspGain-v0"  # what `sb3-pushgrasp train` trains by default
 
 
 def make_push_grasp_env(reward: str = "piecewise", reward_kwargs: dict[str, Any] | None = None, **kwargs: Any) -> gym.Env:

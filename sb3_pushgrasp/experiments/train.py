@@ -31,6 +31,7 @@ from sb3_pushgrasp.experiments.checkpoint_files import (
     read_state,
     truncate_lines,
 )
+from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
 from sb3_pushgrasp.experiments.checkpoints import RunCheckpoints, TrainingStopped, restore_run
 from sb3_pushgrasp.experiments.config import TrainConfig, default_config_path, import_callback, load_config
 
@@ -107,7 +108,7 @@ def _tensorboard_dir(log_dir: str) -> str | None:
 
 
 def train(
-    env_id: str = "PushGrasp-v0",
+    env_id: str = METHOD_ENV_ID,
     config_path: str | None = None,
     profile: str = "auto",
     timesteps: int | None = None,
