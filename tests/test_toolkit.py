@@ -15,7 +15,7 @@ from stable_baselines3.common.logger import configure
 from fake_env import BlockGraspEnv
 from sb3_pushgrasp import PushGraspDQN
 from sb3_pushgrasp.callbacks import CSV_COLUMNS, GraspMetricsCallback
-from sb3_pushgrasp.experiments.actions_table import action_blocks, first_step_at
+from sb3_pushgrasp.experiments.actions_table import action_blocks, first_step_at, plot_action_blocks
 from sb3_pushgrasp.cli import main
 from sb3_pushgrasp.experiments.config import load_config, parse_kwargs
 from toolkit_helpers import TINY_ENTRY, read_csv, read_video, tiny_config
@@ -324,6 +324,9 @@ def test_actions_table_counts_grasps_pushes_and_repeated_failures(tmp_path, caps
     assert cv2.imread(str(tmp_path / "blocks.png")).shape == (400, 1100, 3)  # two panels, 11 x 4 in at 100 dpi
     with pytest.raises(ValueError, match="block must be >= 1"):
         action_blocks(rows, block=0)
+    with pytest.raises(ValueError, match="labels must name every run: 2 labels for 1 runs"):
+        plot_action_blocks([str(tmp_path)], str(tmp_path / "labelled.png"), 3, labels=["a", "b"])
+    assert plot_action_blocks([str(tmp_path)], str(tmp_path / "labelled.png"), 3, labels=["design A"])
 
 
 def test_band_is_dotted_until_every_seed_has_a_full_window():

@@ -129,20 +129,23 @@ def _seed(log_dir: str) -> Any:
     return (read_run_file(os.path.join(log_dir, "model.zip")) or {}).get("seed")
 
 
-def plot_action_blocks(log_dirs: Sequence[str], output: str, block: int = 250) -> str:
+def plot_action_blocks(log_dirs: Sequence[str], output: str, block: int = 250,
+                       labels: Sequence[str] | None = None) -> str:
     """One PNG, two panels over training steps: the share of actions that were pushes, and grasp
     success, per ``block`` actions (a point at each block's last step), one line per run; runs of
-    one env id share a colour."""
+    one label (default: the env id) share a colour."""
+    if labels is not None and len(labels) != len(log_dirs):
+        raise ValueError(f"labels must name every run: {len(labels)} labels for {len(log_dirs)} runs")
     from sb3_pushgrasp.experiments.figures import label_colour, pyplot
 
     plt = pyplot()
     figure, (pushes, grasps) = plt.subplots(1, 2, figsize=(11, 4), dpi=100)
     colours: dict[str, str] = {}
     runs_drawn: dict[str, int] = {}
-    for log_dir in log_dirs:
+    for k, log_dir in enumerate(log_dirs):
         blocks = action_blocks(read_actions(log_dir), block)
         ends = [entry["last"] for entry in blocks]
-        label, seed = run_label(log_dir), _seed(log_dir)
+        label, seed = run_label(log_dir) if labels is None else labels[k], _seed(log_dir)
         style = {"color": label_colour(label, colours), "marker": "o", "ms": 3,
                  "ls": LINE_STYLES[runs_drawn.get(label, 0) % len(LINE_STYLES)],
                  "label": label if seed is None else f"{label} seed {seed}"}

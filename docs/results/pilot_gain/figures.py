@@ -1,0 +1,36 @@
+"""The pilot's tables and figures from its run folders (issue 28): run from the repository root,
+``.venv/bin/python docs/results/pilot_gain/figures.py [RUNS]`` (default ``runs/pilot_gain``). Writes
+``summary.md`` and ``blocks.md`` next to this script, and ``docs/pilot_gain_training.png`` and
+``docs/pilot_gain_actions.png``. Every figure is a training-time figure: no evaluation seeds."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from sb3_pushgrasp.experiments.actions_table import format_action_blocks, format_run_summaries, plot_action_blocks
+from sb3_pushgrasp.experiments.plot import plot_runs
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DESIGNS = {"A": "A: exploration object", "B": "B: + grasp symmetry", "C": "C: exploration beside",
+           "D": "D: + surprise replay", "E": "E: grasp first 500", "F": "F: random:3,packed:1"}
+
+
+def main(runs: str) -> None:
+    found = [(design, seed) for design in DESIGNS for seed in range(5)
+             if os.path.isfile(os.path.join(runs, design, f"seed_{seed}", "actions.csv"))]
+    folders = [os.path.join(runs, design, f"seed_{seed}") for design, seed in found]
+    labels = [DESIGNS[design] for design, _ in found]
+    with open(os.path.join(HERE, "summary.md"), "w", encoding="utf-8") as handle:
+        handle.write(format_run_summaries(folders, last=1000) + "\n")
+    with open(os.path.join(HERE, "blocks.md"), "w", encoding="utf-8") as handle:
+        handle.write("\n\n".join(format_action_blocks(folder, 500) for folder in folders) + "\n")
+    docs = os.path.dirname(os.path.dirname(HERE))
+    plot_runs(folders, os.path.join(docs, "pilot_gain_training.png"), labels=labels,
+              title="Pilot of PushGraspGain-v0: rolling grasp success")
+    plot_action_blocks(folders, os.path.join(docs, "pilot_gain_actions.png"), 500, labels=labels)
+    print("\n".join(folders))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "runs/pilot_gain")
