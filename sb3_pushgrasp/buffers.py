@@ -259,7 +259,6 @@ def sample_newest_first(buffer: ReplayBuffer, batch_size: int, env: VecNormalize
     transition where ``newest_first``."""
     if not newest_first:
         return buffer.sample(batch_size, env=env)
-    stored = buffer.buffer_size if buffer.full else buffer.pos
-    slots = np.random.randint(0, stored, size=batch_size)
+    slots = np.random.randint(0, buffer.size(), size=batch_size)
     slots[0] = (buffer.pos - 1) % buffer.buffer_size
     return buffer._get_samples(slots, env=env)

@@ -178,8 +178,7 @@ class PushGraspDQN(DQN):
         else:
             slots, envs = buffer.draw(batch_size, newest)
         if self.surprise_replay and batch_size > 1:
-            stored = buffer.buffer_size if buffer.full else buffer.pos
-            surprising = surprising_slot(buffer, self.codec, newest, stored, int(envs[0]))
+            surprising = surprising_slot(buffer, self.codec, newest, buffer.size(), int(envs[0]))
             if surprising is not None:
                 slots, envs = slots.copy(), envs.copy()
                 slots[1], envs[1] = surprising, envs[0]

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.ndimage import distance_transform_edt
 
 from sb3_pushgrasp.actions import ActionCodec
-from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT
+from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, HeightmapGrid
 
 __all__ = ["BESIDE", "explore_at_objects", "push_beside"]
 
@@ -29,7 +29,7 @@ def push_beside(height: np.ndarray, num_rotations: int, resolution: float | None
     the nearest occupied pixel, for a height map ``(S, S)``; None where no such pixel exists.
     ``resolution``: metres per pixel (default: the default workspace's width / S)."""
     size = height.shape[-1]
-    resolution = resolution or (DEFAULT_BOUNDS.x[1] - DEFAULT_BOUNDS.x[0]) / size
+    resolution = resolution or HeightmapGrid(DEFAULT_BOUNDS, size).resolution
     occupied = height > OCCUPIED_HEIGHT
     if not occupied.any():
         return None

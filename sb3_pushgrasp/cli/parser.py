@@ -81,7 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
     scene.add_argument("--out", default="scene.png", help="PNG to write (default: scene.png)")
     scene.set_defaults(handler=handlers.scene_command)
 
-    train = command("train", "train PushGraspDQN (default: the paper's method, auto profile)")
+    train = command("train", "train PushGraspDQN (default: the project's method, auto profile)")
     train.add_argument("--env", default=METHOD_ENV_ID,
                        help=f"env id (default: {METHOD_ENV_ID}, the project's method; the paper's: PushGrasp-v0)")
     train.add_argument("--config", help="RL-Zoo style YAML (default: zoo_configs/pushgrasp_dqn_<profile>.yml)")

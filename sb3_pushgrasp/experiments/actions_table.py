@@ -79,6 +79,12 @@ def _percent(value: float | None) -> str:
     return "—" if value is None else f"{value:.0%}"
 
 
+def _action_cells(entry: dict[str, Any]) -> str:
+    """The grasps, grasp success, pushes and rewarded pushes cells of a block, each closed by ``|``."""
+    return (f"{entry['grasps']} | {_percent(entry['grasp_success'])} | {_percent(entry['push_share'])} | "
+            f"{_percent(entry['rewarded_push_share'])} |")
+
+
 def format_action_blocks(log_dir: str, block: int = 250) -> str:
     """A Markdown table of :func:`action_blocks` for one run folder."""
     episodes = episode_ends(log_dir)
@@ -87,9 +93,7 @@ def format_action_blocks(log_dir: str, block: int = 250) -> str:
         header += " episodes ended | tables cleared |"
     lines = [f"{log_dir}", "", header, "|" + " --- |" * header.count(" | ") + " --- |"]
     for entry in action_blocks(read_actions(log_dir), block, episodes):
-        line = (f"| {entry['first']}–{entry['last']} | {entry['grasps']} | {_percent(entry['grasp_success'])} | "
-                f"{_percent(entry['push_share'])} | {_percent(entry['rewarded_push_share'])} | "
-                f"{_percent(entry['repeat_after_failed_grasp'])} |")
+        line = f"| {entry['first']}–{entry['last']} | {_action_cells(entry)} {_percent(entry['repeat_after_failed_grasp'])} |"
         if episodes is not None:
             line += f" {entry['episodes_ended']} | {_percent(entry['cleared'])} |"
         lines.append(line)
@@ -116,9 +120,8 @@ def format_run_summaries(log_dirs: Sequence[str], last: int = 1000, rate: float 
         rows = read_actions(log_dir)
         entry = action_blocks(rows[-last:], last, episode_ends(log_dir) or [])[0]
         first = first_step_at(rows, rate, window)
-        lines.append(f"| {log_dir} | {len(rows)} | {entry['grasps']} | {_percent(entry['grasp_success'])} | "
-                     f"{_percent(entry['push_share'])} | {_percent(entry['rewarded_push_share'])} | "
-                     f"{entry['episodes_ended']} | {_percent(entry['cleared'])} | {'—' if first is None else first} |")
+        lines.append(f"| {log_dir} | {len(rows)} | {_action_cells(entry)} {entry['episodes_ended']} | "
+                     f"{_percent(entry['cleared'])} | {'—' if first is None else first} |")
     return "\n".join(lines)
 
 
