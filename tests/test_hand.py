@@ -107,6 +107,25 @@ def test_fingers_close_at_the_hands_speed_and_press_with_its_force(world):
     assert grip.peak_force <= GRIP_FORCE_PEAK and grip.penetration <= MAX_PENETRATION
 
 
+def test_fingers_whose_object_vanishes_close_at_the_hands_speed_not_snap_shut(world):
+    """Pressing a cube with 70 N, the pads lose it at once (it is removed, as when they slip off an
+    edge): the fingers go on closing but never faster than a real hand's (bare force on a 0.1 kg
+    finger would shut them from 4 cm within two steps and throw what is between the pads)."""
+    _lone(world, "cube", 0.5, 0.0)
+    grip, _ = _close_at(world, 0.5, 0.0, 0.01, 0.0)
+    assert grip.opening == pytest.approx(0.04, abs=0.001)
+    robot = world.robot
+    world.sim.remove_body("target")
+    openings = [robot.finger_opening()]
+    for _ in range(240):  # bounded: 1 s, five times the time to shut at the hand's speed
+        world.sim.step(1)
+        openings.append(robot.finger_opening())
+    closing = -np.diff(openings) * 240.0 / 2  # metres per second, per finger
+    assert closing[0] < 0.25  # the step the pads lost it: braked within a sub-step
+    assert closing[2:].max() <= 1.1 * FINGER_SPEED and closing[2:80].min() >= 0.8 * FINGER_SPEED
+    assert openings[-1] < 0.001  # and they do shut
+
+
 def test_a_close_on_nothing_shuts_and_holds_nothing(world):
     world.load_scene(SceneSpec((), "empty"))
     grip, _ = _close_at(world, 0.5, 0.0, 0.05, 0.0)

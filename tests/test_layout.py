@@ -108,9 +108,9 @@ def test_env_step_reaches_the_physics_through_the_tabletop_only():
     assert not below & {"sb3_pushgrasp.sim.panda", "sb3_pushgrasp.sim.placement", "sb3_pushgrasp.sim.objects"}, below
 
 
-def test_the_raw_pybullet_client_is_called_in_four_files():
-    """Simulator (the client's owner), Panda, object building and cameras; nowhere else."""
-    allowed = {"simulator.py", "panda.py", "objects.py", "cameras.py"}
+def test_the_raw_pybullet_client_is_called_in_five_files():
+    """Simulator (the client's owner), Panda and its finger drive, object building and cameras; nowhere else."""
+    allowed = {"simulator.py", "panda.py", "fingers.py", "objects.py", "cameras.py"}
     calling = {path.name for path in PACKAGE.rglob("*.py") if ".client." in path.read_text(encoding="utf-8")
                or "client.get" in path.read_text(encoding="utf-8")}
     assert calling <= allowed, calling - allowed

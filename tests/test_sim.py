@@ -53,6 +53,28 @@ def test_settle_is_bounded_in_steps():
         assert sim.pose("cube")[0][2] == pytest.approx(0.02, abs=2e-3)
 
 
+@pytest.mark.parametrize("substeps", [1, 4])
+def test_substeps_split_a_step_without_changing_its_length(substeps):
+    """A dropped cube falls g t^2 / 2 in 24 steps (0.1 s) however finely they are solved; the hooks
+    run before every sub-step; a step still counts as one."""
+    with Simulator() as sim:
+        body = create_object(sim.client, "cube", np.array([0.5, 0.0, 0.5]), np.array([0, 0, 0, 1.0]))
+        sim.add_body("cube", body, is_object=True)
+        calls = []
+        sim.before_every_step(lambda: calls.append(1))
+        sim.set_substeps(substeps)
+        sim.step(24)
+        fallen = 0.5 + 0.02 - sim.pose("cube")[0][2]
+        assert fallen == pytest.approx(0.5 * 9.81 * 0.1 ** 2, rel=0.05)
+        assert len(calls) == 24 * substeps
+
+
+@pytest.mark.parametrize("bad", [0, -2, 1.5, True, "4"])
+def test_substeps_must_be_a_positive_integer(bad):
+    with Simulator() as sim, pytest.raises(ValueError, match=f"substeps must be a positive integer, got {bad!r}"):
+        sim.set_substeps(bad)
+
+
 def test_cube_appears_at_its_pixels_with_its_height():
     """One 4 cm cube in the fused map at the paper profile (2 mm pixels): +-1 px and +-3 mm."""
     with Tabletop("dual", heightmap_size=224, camera_image_size=(640, 480)) as world:

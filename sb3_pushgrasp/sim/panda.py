@@ -9,6 +9,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT
+from sb3_pushgrasp.sim.fingers import GRIP_SUBSTEPS, FingerPress
 from sb3_pushgrasp.sim.hand import FINGER_SPEED, GRIP_FORCE_PEAK, panda_urdf
 from sb3_pushgrasp.sim.motion import GripResult, Guard, MoveResult
 from sb3_pushgrasp.sim.simulator import Simulator
@@ -21,6 +22,9 @@ TOOL_LINK = 11  # panda_grasptarget: between the fingertips, 10.5 cm below the h
 LOWER_LIMITS = (-2.9671, -1.8326, -2.9671, -3.1416, -2.9671, -0.0873, -2.9671)
 UPPER_LIMITS = (2.9671, 1.8326, 2.9671, 0.0, 2.9671, 3.8223, 2.9671)
 ARM_FORCES = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
+# PyBullet's position motor asks for a joint speed of gain x error / time step: the gain is divided
+# by the sub-steps (see Simulator.set_substeps), so the arm moves alike however finely steps are solved.
+ARM_POSITION_GAIN = 0.3
 # Folded back over the base: the arm stays out of both cameras' view of the workspace.
 HOME_JOINTS = (0.0, -1.3, 0.0, -2.9, 0.0, 1.65, math.pi / 4)
 # Rest pose for IK null space: elbow up, hand pointing down.
@@ -36,7 +40,6 @@ SHUT_OPENING = 5e-4  # metres between the pads: the fingers are shut
 # (the motor, the block and the other finger in one chain converge slowly). Over the lone-grasp sweep
 # (952 closes) the deepest penetration was 6.2 mm with 40, 0.84 mm with 60 and with 80, 0.64 mm with 150.
 GRIP_SOLVER_ITERATIONS = 80
-GRIP_RAMP_STEPS = 24  # the grip force rises to finger_force over this many physics steps (100 ms)
 
 
 def hand_orientation(client: object, finger_angle: float) -> tuple[float, ...]:
@@ -75,7 +78,7 @@ class Panda:
         for finger in FINGER_JOINTS:
             self.client.changeDynamics(self.body, finger, lateralFriction=1.5, spinningFriction=0.01)
         self._couple_fingers()
-        self._gripping = False  # force control of the fingers: on from a close until they are next set
+        self._press = FingerPress(self.client, self.body, FINGER_JOINTS, finger_force)
         sim.before_every_step(self._press_fingers)
         self._finger_target = FINGER_OPEN
         self._colors = {shape[1]: shape[7] for shape in self.client.getVisualShapeData(self.body)}
@@ -214,7 +217,8 @@ class Panda:
     def _hold(self, joints: np.ndarray) -> None:
         self.client.setJointMotorControlArray(self.body, ARM_JOINTS, self.client.POSITION_CONTROL,
                                               targetPositions=list(joints), forces=list(ARM_FORCES),
-                                              positionGains=[0.3] * 7, velocityGains=[1.0] * 7)
+                                              positionGains=[ARM_POSITION_GAIN / self.sim.substeps] * 7,
+                                              velocityGains=[1.0] * 7)
         for finger in FINGER_JOINTS:
             if self._gripping:  # the motors are off; _press_fingers pushes
                 self.client.setJointMotorControl2(self.body, finger, self.client.VELOCITY_CONTROL, force=0.0)
@@ -223,18 +227,28 @@ class Panda:
                                                   targetPosition=self._finger_target, force=self.finger_force,
                                                   maxVelocity=FINGER_SPEED)
 
+    @property
+    def _gripping(self) -> bool:
+        """Whether the fingers are under force control: from a close until they are next set."""
+        return self._press.active
+
+    def _set_gripping(self, gripping: bool) -> None:
+        """Switch the fingers' force control on (from a close) or off, with the sub-steps it needs."""
+        if gripping:
+            self._press.start(GRIP_SUBSTEPS)
+        else:
+            self._press.stop()
+        self.sim.set_substeps(GRIP_SUBSTEPS if gripping else 1)
+
     def _press_fingers(self) -> None:
-        """While gripping, each finger presses inwards with ``finger_force`` (before every step);
-        once the fingers are shut (they hold nothing) the motors hold them there instead."""
+        """Before every sub-step: while gripping, :class:`FingerPress` drives the fingers; once
+        they are shut (they hold nothing) the motors hold them there instead."""
         if self._gripping and self.finger_opening() < SHUT_OPENING:
-            self._gripping = False
+            self._set_gripping(False)
             self._finger_target = 0.0
             self._hold(self.joint_positions())
         if self._gripping:
-            self._press_steps += 1
-            force = self.finger_force * min(1.0, self._press_steps / GRIP_RAMP_STEPS)
-            for finger in FINGER_JOINTS:
-                self.client.setJointMotorControl2(self.body, finger, self.client.TORQUE_CONTROL, force=-force)
+            self._press.apply()
 
     def move_tool(self, position: np.ndarray, orientation: tuple[float, ...], max_steps: int = 400,
                   waypoint_spacing: float = 0.01, tolerance: float = 0.004, steps_per_waypoint: int = 6,
@@ -279,7 +293,7 @@ class Panda:
     def set_fingers(self, opening: float) -> None:
         """Put both fingers at ``opening`` (metres between the pads) instantly and hold them there
         under position control (free space only: the arm is moved nowhere)."""
-        self._gripping = False
+        self._set_gripping(False)
         self._finger_target = float(np.clip(opening / 2.0, 0.0, FINGER_OPEN))
         for finger in FINGER_JOINTS:
             self.client.resetJointState(self.body, finger, self._finger_target)
@@ -309,11 +323,11 @@ class Panda:
         while watch.steps < max_steps and not (watch.both_touch or watch.still >= GRIP_SETTLE_STEPS):
             watch.step()
         if not watch.shut and watch.steps < max_steps:
-            self._gripping, self._press_steps = True, 0
+            self._set_gripping(True)
             self._hold(self.joint_positions())
             watch.still = 0
             while watch.steps < max_steps and self._gripping and (watch.still < GRIP_SETTLE_STEPS
-                                                                  or self._press_steps < GRIP_RAMP_STEPS):
+                                                                  or not self._press.ramped):
                 watch.step()
         return GripResult(watch.steps, self.finger_opening(), watch.penetration, watch.peak_force)
 

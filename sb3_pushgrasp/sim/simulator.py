@@ -97,6 +97,7 @@ class Simulator:
     def _configure(self) -> None:
         self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
         self.client.setGravity(0.0, 0.0, -9.81)
+        self.substeps = self._stepping_substeps = 1
         self.client.setTimeStep(self.time_step)
         self.client.setPhysicsEngineParameter(numSolverIterations=self.solver_iterations_per_step,
                                            deterministicOverlappingPairs=1)
@@ -207,16 +208,31 @@ class Simulator:
 
     # -- stepping -------------------------------------------------------------------------------
     def before_every_step(self, hook: Callable[[], None]) -> None:
-        """Call ``hook()`` before every physics step until :meth:`reset` (PyBullet clears joint
-        forces after each step: a force that lasts is applied again each time)."""
+        """Call ``hook()`` before every physics step, sub-steps included, until :meth:`reset`
+        (PyBullet clears joint forces after each step: a force that lasts is applied again each time)."""
         self._before_step.append(hook)
+
+    def set_substeps(self, substeps: int) -> None:
+        """Split every step of ``time_step`` from the next one on into ``substeps`` equal PyBullet
+        steps (1: none; a hook that calls this mid-step changes nothing before the step is over).
+
+        A step still counts as one in every step budget and watcher; what changes is how finely
+        physics resolves it, and that the hooks run before each sub-step.
+        """
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+            raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
+        self.substeps = substeps
 
     def step(self, steps: int = 1) -> None:
         """Advance physics by ``steps`` fixed time steps (calling the watcher where one is set)."""
         for _ in range(steps):
-            for hook in self._before_step:
-                hook()
-            self.client.stepSimulation()
+            if self._stepping_substeps != self.substeps:
+                self._stepping_substeps = self.substeps
+                self.client.setTimeStep(self.time_step / self.substeps)
+            for _ in range(self._stepping_substeps):
+                for hook in self._before_step:
+                    hook()
+                self.client.stepSimulation()
             if self._watcher is not None:
                 self._watched_steps += 1
                 if self._watched_steps % self._watch_every == 0:
