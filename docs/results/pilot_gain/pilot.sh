@@ -9,7 +9,7 @@
 #   D: surprise.yml (A + surprise_replay)       E: grasp_first.yml (A + grasp_first 500)
 #   F: packed_blend.yml (A on scenes "random:3,packed:1")
 # Run from the repository root: nohup docs/results/pilot_gain/pilot.sh [DESIGN ...] > runs/pilot_gain.log 2>&1 &
-# (default designs: A C)
+# (default designs: A C; seeds 0 1, or SEEDS="0" for one of them)
 set -uo pipefail
 cd "$(dirname "$0")/../../.."
 SB3=.venv/bin/sb3-pushgrasp
@@ -39,7 +39,7 @@ run() {  # design seed
 }
 designs=("$@")
 [ ${#designs[@]} -eq 0 ] && designs=(A C)
-for seed in 0 1; do
+for seed in ${SEEDS:-0 1}; do
     for design in "${designs[@]}"; do run "$design" "$seed" & done
     wait
 done
