@@ -1,7 +1,8 @@
 """How often does a push gain graspability (issue 28's reward), for two ways of choosing pushes?
 
 - ``on objects``: a random rotation at a random occupied pixel (the ``object`` exploration's push);
-- ``beside objects``: a pixel 1.6-3.2 cm from the nearest object, pushing towards it.
+- ``beside objects``: the ``beside`` exploration's push (``exploration.push_beside``): a table pixel
+  1.6-3.2 cm from the nearest object, pushing towards it.
 
 ``python benchmarks/push_gains.py [--scenario gathering] [--episodes 4] [--pushes 8]``, fast profile
 (112 x 112, 16 rotations), ``PushGraspGain-v0``: per way, the pushes that gained (and were paid a
@@ -12,13 +13,11 @@ from __future__ import annotations
 
 import argparse
 import collections
-import math
 
 import gymnasium as gym
 import numpy as np
-from scipy.ndimage import binary_dilation
-
 import sb3_pushgrasp  # noqa: F401  (the env ids)
+from sb3_pushgrasp.exploration import push_beside
 from sb3_pushgrasp.vision.heightmap import OCCUPIED_HEIGHT
 
 
@@ -31,15 +30,13 @@ def on_objects(height: np.ndarray, rng: np.random.Generator) -> tuple[int, int, 
 
 
 def beside_objects(height: np.ndarray, rng: np.random.Generator) -> tuple[int, int, int] | None:
-    occupied = height > OCCUPIED_HEIGHT
-    ring = np.argwhere(binary_dilation(occupied, iterations=8) & ~binary_dilation(occupied, iterations=4))
-    if not len(ring):
+    """The ``beside`` exploration's push (``exploration.push_beside``, drawn from NumPy's global
+    generator, seeded in :func:`main`)."""
+    push = push_beside(height, 16)
+    if push is None:
         return None
-    row, col = ring[rng.integers(len(ring))]
-    objects = np.argwhere(occupied)
-    d_row, d_col = objects[np.argmin(((objects - [row, col]) ** 2).sum(axis=1))] - [row, col]
-    rotation = round((math.atan2(d_row, d_col) % (2 * math.pi)) / (2 * math.pi / 16)) % 16
-    return int(rotation), int(row), int(col)
+    rotation, pixel = push
+    return rotation, *divmod(pixel, height.shape[-1])
 
 
 def main() -> None:
@@ -54,6 +51,7 @@ def main() -> None:
     codec = env.unwrapped.codec
     for name, choose in (("on objects", on_objects), ("beside objects", beside_objects)):
         rng, counts, gains = np.random.default_rng(1), collections.Counter(), []
+        np.random.seed(1)
         for episode in range(args.episodes):
             env.reset(seed=episode)
             for _ in range(args.pushes):

@@ -3,9 +3,9 @@
 ``"object"``: a random primitive and rotation at a random occupied pixel (a random pixel on an
 empty table). ``"beside"``: grasps as ``"object"``; a push starts on the table beside an object
 (``BESIDE`` metres from the nearest occupied pixel) and goes towards it. A push at an occupied
-pixel starts on top of the object and mostly passes over it: in ``benchmarks/push_gains.py`` such
-pushes gained graspability 2 times in 40 (random scenes) and 5 in 32 (gathering), pushes beside
-objects 7 in 40 and 16 in 32.
+pixel starts on top of the object and mostly passes over it: in ``benchmarks/push_gains.py``
+(2026-12-18, the hand with the finger speed cap) such pushes gained graspability 2 times in 32
+(random scenes) and 5 in 32 (gathering), pushes beside objects 9 in 32 and 10 in 32.
 """
 
 from __future__ import annotations
