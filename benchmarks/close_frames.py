@@ -14,11 +14,8 @@ from __future__ import annotations
 import argparse
 import math
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from frames import save_frame_rows
 
 from sb3_pushgrasp.sim.cameras import CameraConfig, capture
 from sb3_pushgrasp.sim.panda import FINGER_JOINTS
@@ -64,19 +61,8 @@ def main() -> None:
         for k in range(5):
             world.add_object(f"cube{k}", "cube", 0.5, (k - 2) * (CUBE + GAP))
         rows.append(("middle cube of a packed row (1 mm gaps), closing along the row: stopped", record(world, 0.5, 0.0, 0.01)))
-    figure, axes = plt.subplots(len(rows), FRAMES, figsize=(2.6 * FRAMES, 2.9 * len(rows)))
-    for axis_row, (title, frames) in zip(axes, rows, strict=True):
-        for axis, (image, label) in zip(axis_row, frames, strict=True):
-            axis.imshow(image)
-            axis.set_xticks([])
-            axis.set_yticks([])
-            axis.set_xlabel(label, fontsize=7)
-        axis_row[0].set_title(title, fontsize=9, loc="left")
-    figure.suptitle("The Franka Hand's close seen from the side (fingers close left-right), 4 physics steps = 1/60 s apart",
-                    fontsize=10)
-    figure.tight_layout()
-    figure.savefig(args.out, dpi=100)
-    print(f"wrote {args.out}")
+    save_frame_rows(rows, args.out, "The Franka Hand's close seen from the side (fingers close left-right), "
+                    "4 physics steps = 1/60 s apart", (2.6, 2.9))
 
 
 if __name__ == "__main__":

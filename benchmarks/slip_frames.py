@@ -19,11 +19,8 @@ import math
 from contextlib import contextmanager
 
 import gymnasium as gym
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from frames import save_frame_rows
 from lost_objects import random_grasp
 
 import sb3_pushgrasp.sim.fingers as fingers
@@ -134,19 +131,8 @@ def main() -> None:
             throw = int(np.argmax([float(label.rsplit(" ", 2)[-2]) for _, _, label in frames]))
         picks = np.clip(np.arange(throw - 5, throw - 5 + FRAMES), 0, len(frames) - 1)
         rows.append((f"{name}: {outcome}", [(frames[k][0], f"step {2 * k + 2}\n{frames[k][2]}") for k in picks]))
-    figure, axes = plt.subplots(len(rows), FRAMES, figsize=(2.8 * FRAMES, 3.0 * len(rows)))
-    for axis_row, (title, frames) in zip(axes, rows, strict=True):
-        for axis, (image, label) in zip(axis_row, frames, strict=True):
-            axis.imshow(image)
-            axis.set_xticks([])
-            axis.set_yticks([])
-            axis.set_xlabel(label, fontsize=7)
-        axis_row[0].set_title(title, fontsize=9, loc="left")
-    figure.suptitle(f"The same failed grasp (episode seed {episode_seed}, grasp {len(actions)}) from the side, "
-                    "fingers closing left-right, 2 physics steps = 1/120 s apart", fontsize=10)
-    figure.tight_layout()
-    figure.savefig(args.out, dpi=100)
-    print(f"wrote {args.out}")
+    save_frame_rows(rows, args.out, f"The same failed grasp (episode seed {episode_seed}, grasp {len(actions)}) from the side, "
+                    "fingers closing left-right, 2 physics steps = 1/120 s apart", (2.8, 3.0))
 
 
 if __name__ == "__main__":
