@@ -15,7 +15,7 @@ from stable_baselines3.common.logger import configure
 from fake_env import BlockGraspEnv
 from sb3_pushgrasp import PushGraspDQN
 from sb3_pushgrasp.callbacks import CSV_COLUMNS, GraspMetricsCallback
-from sb3_pushgrasp.experiments.actions_table import action_blocks, first_step_at, plot_action_blocks
+from sb3_pushgrasp.experiments.actions_table import action_blocks, first_step_at, minutes_at_step, plot_action_blocks
 from sb3_pushgrasp.cli import main
 from sb3_pushgrasp.experiments.config import load_config, parse_kwargs
 from toolkit_helpers import TINY_ENTRY, read_csv, read_video, tiny_config
@@ -317,6 +317,9 @@ def test_actions_table_counts_grasps_pushes_and_repeated_failures(tmp_path, caps
     assert "| 1–3 | 3 | 33% | 0% | — | 33% | 2 | 50% |" in table and "| 4–6 | 1 | 0% | 67% | 50% | 0% | 1 | 100% |" in table
     rows_read = read_csv(tmp_path / "actions.csv")
     assert first_step_at(rows_read, 0.5, window=2) == 3 and first_step_at(rows_read, 0.6, window=2) is None
+    assert minutes_at_step(str(tmp_path), 3) * 60 == pytest.approx(0.2)  # the second episode's end
+    assert minutes_at_step(str(tmp_path), 4) * 60 == pytest.approx(0.2 + 0.1 / 3)  # a third of the way to the third's
+    assert minutes_at_step(str(tmp_path), 7) is None  # past the last episode
     assert main(["actions", str(tmp_path), "--summary", "4"]) == 0  # steps 3-6: 2 grasps, 2 pushes, 2 episodes ended
     assert f"| {tmp_path} | 6 | 2 | 50% | 50% | 50% | 2 | 50% | — |" in capsys.readouterr().out  # ends at 3 (1 of 3), 6
     import cv2

@@ -178,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     actions.add_argument("--plot", metavar="PNG", help="also draw push share and grasp success per block, one line per run")
     actions.add_argument("--summary", type=int, metavar="LAST",
                          help="instead, one row per run over its LAST actions, with the first step at which the rolling "
-                              "grasp success over 200 attempts reached 70 %%")
+                              "grasp success over 200 attempts reached 70 %% and the minute of the run it came at")
     actions.set_defaults(handler=handlers.actions_command)
 
     visualize = command("visualize", "one scene with its push and grasp Q maps -> PNG")

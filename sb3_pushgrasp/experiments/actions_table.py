@@ -30,17 +30,36 @@ def _same_action(a: dict[str, str], b: dict[str, str]) -> bool:
     return all(a[key] == b[key] for key in ("primitive", "rotation", "pixel_row", "pixel_col"))
 
 
-def episode_ends(log_dir: str) -> list[tuple[int, bool]] | None:
-    """``(last step, cleared)`` of each episode in the run's ``monitor.csv`` (one env: the steps are
-    the running sum of episode lengths; cleared: every placed object grasped); None without the file."""
+def _monitor_episodes(log_dir: str) -> list[dict[str, str]] | None:
+    """The episode rows of the run's ``monitor.csv``; None without the file."""
     path = os.path.join(log_dir, "monitor.csv")
     if not os.path.isfile(path):
         return None
     with open(path, newline="", encoding="utf-8") as handle:
         next(handle)  # SB3's JSON header line
-        episodes = list(csv.DictReader(handle))
+        return list(csv.DictReader(handle))
+
+
+def episode_ends(log_dir: str) -> list[tuple[int, bool]] | None:
+    """``(last step, cleared)`` of each episode in the run's ``monitor.csv`` (one env: the steps are
+    the running sum of episode lengths; cleared: every placed object grasped); None without the file."""
+    episodes = _monitor_episodes(log_dir)
+    if episodes is None:
+        return None
     ends = np.cumsum([int(e["l"]) for e in episodes])
     return [(int(end), int(e["objects_grasped"]) == int(e["num_objects"])) for end, e in zip(ends, episodes, strict=True)]
+
+
+def minutes_at_step(log_dir: str, step: int) -> float | None:
+    """Wall-clock minutes from the run's start to ``step``, interpolated between the episode ends
+    of ``monitor.csv`` (its ``t``, seconds); None without the file or past its last episode."""
+    episodes = _monitor_episodes(log_dir)
+    if not episodes:
+        return None
+    ends = np.cumsum([0] + [int(e["l"]) for e in episodes])
+    if step > ends[-1]:
+        return None
+    return float(np.interp(step, ends, [0.0] + [float(e["t"]) for e in episodes])) / 60.0
 
 
 def action_blocks(rows: Sequence[dict[str, str]], block: int = 250,
@@ -111,7 +130,8 @@ def first_step_at(rows: Sequence[dict[str, str]], rate: float, window: int = 200
 def format_run_summaries(log_dirs: Sequence[str], last: int = 1000, rate: float = 0.7, window: int = 200) -> str:
     """A Markdown table, one row per run: its actions, and over its ``last`` actions the figures of
     :func:`action_blocks`; then the first step at which the rolling success over ``window``
-    attempts reached ``rate`` (:func:`first_step_at`)."""
+    attempts reached ``rate`` (:func:`first_step_at`) and the minute of the run it came at
+    (:func:`minutes_at_step`)."""
     if last < 1:
         raise ValueError(f"last must be >= 1 action, got {last}")
     lines = [f"| run | actions | grasps (last {last}) | grasp success | pushes | rewarded pushes | episodes ended | "
@@ -120,8 +140,10 @@ def format_run_summaries(log_dirs: Sequence[str], last: int = 1000, rate: float 
         rows = read_actions(log_dir)
         entry = action_blocks(rows[-last:], last, episode_ends(log_dir) or [])[0]
         first = first_step_at(rows, rate, window)
+        minutes = None if first is None else minutes_at_step(log_dir, first)
+        reached = "—" if first is None else f"{first}" + ("" if minutes is None else f" (minute {minutes:.0f})")
         lines.append(f"| {log_dir} | {len(rows)} | {_action_cells(entry)} {entry['episodes_ended']} | "
-                     f"{_percent(entry['cleared'])} | {'—' if first is None else first} |")
+                     f"{_percent(entry['cleared'])} | {reached} |")
     return "\n".join(lines)
 
 
