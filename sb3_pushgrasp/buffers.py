@@ -168,9 +168,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         self.last_sampled_next_ids = self.next_ids[batch_inds, env_indices].copy()
         observations = self._stack(self.obs_ids[batch_inds, env_indices], env)
         next_observations = self._stack(self.next_ids[batch_inds, env_indices], env)
-        dones = self.dones[batch_inds, env_indices] * (1 - self.timeouts[batch_inds, env_indices])
-        # The target of a step without future value is its reward alone, as at an episode's end.
-        dones = np.maximum(dones, self.no_future[batch_inds, env_indices])
+        dones = self.reward_only(batch_inds, env_indices)
         return DictReplayBufferSamples(
             observations=observations,
             actions=self.to_torch(self.actions[batch_inds, env_indices]),
@@ -191,6 +189,12 @@ class CompactReplayBuffer(DictReplayBuffer):
         if newest is not None:
             slots[0] = newest
         return slots, np.random.randint(0, high=self.n_envs, size=(batch_size,))
+
+    def reward_only(self, batch_inds: np.ndarray, env_indices: np.ndarray) -> np.ndarray:
+        """1.0 where a transition's target is its reward alone (an episode's end other than a
+        timeout, or a step without future value), else 0.0: the samples' ``dones``."""
+        dones = self.dones[batch_inds, env_indices] * (1 - self.timeouts[batch_inds, env_indices])
+        return np.maximum(dones, self.no_future[batch_inds, env_indices])
 
     def samples_at(self, slots: np.ndarray, envs: np.ndarray, env: VecNormalize | None = None) -> DictReplayBufferSamples:
         """The transitions at ``slots`` of ``envs`` (from :meth:`draw`)."""

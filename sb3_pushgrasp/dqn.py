@@ -195,7 +195,8 @@ class PushGraspDQN(DQN):
                     or len(frame_ids) != len(replay_data.rewards)):
                 next_value = self._batch_next_values(replay_data.next_observations)
             else:
-                next_value = self._cached_next_values(replay_data.next_observations, frame_ids)
+                next_value = self._cached_next_values(replay_data.next_observations, frame_ids,
+                                                      replay_data.dones.reshape(-1) == 0)
             target = (replay_data.rewards + (1 - replay_data.dones) * discounts * next_value).reshape(-1)
         return target.clone()  # a normal tensor again, usable in the autograd graph of the loss
 
@@ -208,18 +209,18 @@ class PushGraspDQN(DQN):
         return next_q.max(dim=1, keepdim=True).values
 
     def _cached_next_values(self, next_observations: dict[str, torch.Tensor], frame_ids: np.ndarray,
-                            prefetch: bool = False) -> torch.Tensor:
-        """``max_a' Q(s', a'; theta-)`` ``(B, 1)``, each frame's computed once per target network
-        (the buffer names frames by never-reused ids). Each is computed alone, so a value does not
-        depend on what else was sampled with it, and a resumed run, whose cache starts empty, gets
-        the same numbers. ``prefetch``: computed ahead for the next train step, which then counts
-        them as computed, not reused."""
+                            bootstrapped: np.ndarray | torch.Tensor, prefetch: bool = False) -> torch.Tensor:
+        """``max_a' Q(s', a'; theta-)`` ``(B, 1)``, each frame's once per target network (frame ids
+        are never reused), each alone (a value does not depend on its batch; a resumed run, its cache
+        empty, gets the same); 0, uncomputed, for rows not ``bootstrapped`` (targets of their reward
+        alone). ``prefetch``: ahead for the next train step, which counts them as computed."""
         version = (id(self.replay_buffer), self._target_updates)  # frame ids are per buffer
         if self._next_value_version != version:
             self._next_value_version, self._next_values = version, {}
             self._prefetched.clear()
         values = self._next_values
-        for row, frame in enumerate(frame_ids.tolist()):
+        rows = [row for row in range(len(frame_ids)) if bootstrapped[row]]
+        for row, frame in zip(rows, frame_ids[rows].tolist(), strict=True):
             if frame in values:
                 if not prefetch and frame in self._prefetched:
                     self._prefetched.discard(frame)
@@ -234,7 +235,9 @@ class PushGraspDQN(DQN):
                 self.target_values_prefetched += 1
             else:
                 self.target_values_computed += 1
-        return torch.stack([values[frame] for frame in frame_ids.tolist()]).reshape(-1, 1)
+        next_values = torch.zeros(len(frame_ids), 1)
+        next_values[rows, 0] = torch.tensor([values[frame] for frame in frame_ids[rows].tolist()])
+        return next_values
 
     # -- overlapping the env step ---------------------------------------------------------------
     def _overlaps(self, env: VecEnv, train_freq: TrainFreq) -> bool:
@@ -268,11 +271,12 @@ class PushGraspDQN(DQN):
         if not stored.any():
             return
         frame_ids = buffer.next_frame_ids(slots[stored], envs[stored])
+        bootstrapped = buffer.reward_only(slots[stored], envs[stored]) == 0
         threads = torch.get_num_threads()
         torch.set_num_threads(max(1, threads - 1))  # one core is the env's
         try:
             with torch.inference_mode():
-                self._cached_next_values(buffer.frames(frame_ids), frame_ids, prefetch=True)
+                self._cached_next_values(buffer.frames(frame_ids), frame_ids, bootstrapped, prefetch=True)
         finally:
             torch.set_num_threads(threads)
 

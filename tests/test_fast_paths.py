@@ -314,20 +314,32 @@ def test_cached_targets_equal_computed_ones_and_follow_the_target_network() -> N
     model.learn(12)  # fills the buffer; training steps change the online network only
     buffer = model.replay_buffer
     data = buffer.sample(4)
+    ids, every_row = buffer.last_sampled_next_ids, np.ones(4, dtype=bool)
     with torch.inference_mode():
-        expected = data.rewards + (1 - data.dones) * model.gamma * model._batch_next_values(data.next_observations)
-    torch.testing.assert_close(model._targets(data).reshape(-1, 1), expected, rtol=1e-5, atol=1e-6)
-    reused = model.target_values_reused
-    model._targets(data)  # the same frames again: every value from the cache
-    assert model.target_values_reused == reused + 4
-    model._n_calls = model.target_update_interval - 1
-    model._on_step()  # SB3's target update (through .data), reported by PushGraspDQN
-    assert model._target_updates == 1
-    computed = model.target_values_computed
-    with torch.inference_mode():
-        expected = data.rewards + (1 - data.dones) * model.gamma * model._batch_next_values(data.next_observations)
-    torch.testing.assert_close(model._targets(data).reshape(-1, 1), expected, rtol=1e-5, atol=1e-6)
-    assert model.target_values_computed == computed + len(set(buffer.last_sampled_next_ids.tolist()))
+        expected = model._batch_next_values(data.next_observations)
+        torch.testing.assert_close(model._cached_next_values(data.next_observations, ids, every_row), expected,
+                                   rtol=1e-5, atol=1e-6)
+        reused = model.target_values_reused
+        model._cached_next_values(data.next_observations, ids, every_row)  # the same frames again: from the cache
+        assert model.target_values_reused == reused + 4
+        model._n_calls = model.target_update_interval - 1
+        model._on_step()  # SB3's target update (through .data), reported by PushGraspDQN
+        assert model._target_updates == 1
+        computed = model.target_values_computed
+        expected = model._batch_next_values(data.next_observations)
+        torch.testing.assert_close(model._cached_next_values(data.next_observations, ids, every_row), expected,
+                                   rtol=1e-5, atol=1e-6)
+        assert model.target_values_computed == computed + len(set(ids.tolist()))
+        mixed = np.array([True, False, True, False])
+        values = model._cached_next_values(data.next_observations, ids, mixed)
+        assert torch.equal(values[~mixed], torch.zeros(2, 1))
+        torch.testing.assert_close(values[mixed], expected[mixed], rtol=1e-5, atol=1e-6)
+        # A row whose target is its reward alone (every grasp of this env ends its episode) computes nothing.
+        model._n_calls = 2 * model.target_update_interval - 1
+        model._on_step()
+        computed, reused = model.target_values_computed, model.target_values_reused
+        assert data.dones.all() and torch.equal(model._targets(data).reshape(-1, 1), data.rewards)
+        assert (model.target_values_computed, model.target_values_reused) == (computed, reused)
 
 
 def _learn_on_tiny_pushgrasp(vec_env: str, overlap: bool | str,
