@@ -52,11 +52,6 @@ class FingerPress:
         """Whether the force has reached its full value."""
         return self._substeps_pressed >= GRIP_RAMP_STEPS * self._substeps
 
-    @property
-    def braking(self) -> bool:
-        """Whether a finger is braked by its motor now."""
-        return any(self._braking.values())
-
     def apply(self) -> None:
         """Set each finger's drive for the next sub-step: bare inward force, ramped, or the braking
         motor for a finger closing too fast."""
