@@ -1,4 +1,4 @@
-"""CompactReplayBuffer: the same samples as SB3's DictReplayBuffer, in a fraction of the bytes."""
+"""CompactReplayBuffer: the same samples as SB3's DictReplayBuffer in a fraction of the bytes; targets drawn from it."""
 
 from __future__ import annotations
 
@@ -117,3 +117,43 @@ def test_real_observations_take_a_few_kib_per_transition():
     assert buffer.frames_stored == 7  # six steps of one episode: seven observations
     per_transition = (buffer.stored_bytes() - 100 * 36) / 6
     assert per_transition < 64 * 1024 / 4, per_transition  # well under the issue's 64 KiB at 112^2
+
+
+def test_cached_targets_equal_computed_ones_and_follow_the_target_network() -> None:
+    from fake_env import BlockGraspEnv
+    from stable_baselines3.common.logger import configure
+
+    from sb3_pushgrasp import PushGraspDQN
+
+    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), seed=0, learning_starts=0, batch_size=4,
+                         policy_kwargs=dict(num_rotations=4, backbone="small", precision="fp32"))
+    model.set_logger(configure(None, []))
+    model.learn(12)  # fills the buffer; training steps change the online network only
+    buffer = model.replay_buffer
+    data = buffer.sample(4)
+    ids, every_row = buffer.last_sampled_next_ids, np.ones(4, dtype=bool)
+
+    def cached(rows: np.ndarray) -> torch.Tensor:
+        return model._cached_next_values(data.next_observations, ids, rows)
+
+    with torch.inference_mode():
+        expected = model._batch_next_values(data.next_observations)
+        torch.testing.assert_close(cached(every_row), expected, rtol=1e-5, atol=1e-6)
+        reused = model.target_values_reused
+        cached(every_row)  # the same frames again: from the cache
+        assert model.target_values_reused == reused + 4
+        model._n_calls = model.target_update_interval - 1
+        model._on_step()  # SB3's target update (through .data), reported by PushGraspDQN
+        assert model._target_updates == 1
+        computed, expected = model.target_values_computed, model._batch_next_values(data.next_observations)
+        torch.testing.assert_close(cached(every_row), expected, rtol=1e-5, atol=1e-6)
+        assert model.target_values_computed == computed + len(set(ids.tolist()))
+        mixed = np.array([True, False, True, False])
+        assert torch.equal(cached(mixed)[~mixed], torch.zeros(2, 1))
+        torch.testing.assert_close(cached(mixed)[mixed], expected[mixed], rtol=1e-5, atol=1e-6)
+        # A row whose target is its reward alone (every grasp of this env ends its episode) computes nothing.
+        model._n_calls = 2 * model.target_update_interval - 1
+        model._on_step()
+        computed, reused = model.target_values_computed, model.target_values_reused
+        assert data.dones.all() and torch.equal(model._targets(data).reshape(-1, 1), data.rewards)
+        assert (model.target_values_computed, model.target_values_reused) == (computed, reused)
