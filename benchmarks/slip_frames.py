@@ -69,7 +69,7 @@ def find_throw(seed: int, max_episodes: int = 12) -> tuple[int, list[int]] | Non
 
 def replay(episode_seed: int, actions: list[int], capped: bool) -> tuple[list[tuple[np.ndarray, float, str]], str]:
     """Replay ``actions`` with the hand before the cap, the last one with the hand ``capped`` or
-    not, filming that last grasp; its frames and its outcome."""
+    not, filming that last grasp; its frames ``(image, fastest object's speed m/s, label)`` and its outcome."""
     env = gym.make(**MAKE)
     world, codec = env.unwrapped.world, env.unwrapped.codec
     frames: list[tuple[np.ndarray, float, str]] = []
@@ -87,9 +87,8 @@ def replay(episode_seed: int, actions: list[int], capped: bool) -> tuple[list[tu
         speed = max((np.linalg.norm(poses[n] - previous[n]) * 120.0 for n in poses if n in previous), default=0.0)
         previous.clear()
         previous.update(poses)
-        opening = world.robot.finger_opening()
-        label = f"opening {opening * 1e3:.1f} mm\nfastest object {speed:.2f} m/s"
-        frames.append((capture(world.sim, camera).rgb, opening, label))
+        label = f"opening {world.robot.finger_opening() * 1e3:.1f} mm\nfastest object {speed:.2f} m/s"
+        frames.append((capture(world.sim, camera).rgb, speed, label))
 
     try:
         with hand_before_the_cap():
@@ -128,7 +127,7 @@ def main() -> None:
         frames, outcome = replay(episode_seed, actions, capped)
         print(f"{name}: {outcome} ({len(frames)} frames)")
         if throw is None:  # the frame at which an object flew fastest, without the cap; both rows show the same steps
-            throw = int(np.argmax([float(label.rsplit(" ", 2)[-2]) for _, _, label in frames]))
+            throw = int(np.argmax([speed for _, speed, _ in frames]))
         picks = np.clip(np.arange(throw - 5, throw - 5 + FRAMES), 0, len(frames) - 1)
         rows.append((f"{name}: {outcome}", [(frames[k][0], f"step {2 * k + 2}\n{frames[k][2]}") for k in picks]))
     save_frame_rows(rows, args.out, f"The same failed grasp (episode seed {episode_seed}, grasp {len(actions)}) from the side, "

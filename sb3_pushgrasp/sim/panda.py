@@ -219,13 +219,12 @@ class Panda:
                                               targetPositions=list(joints), forces=list(ARM_FORCES),
                                               positionGains=[ARM_POSITION_GAIN / self.sim.substeps] * 7,
                                               velocityGains=[1.0] * 7)
+        if self._gripping:
+            return  # FingerPress sets the finger drives before every sub-step
         for finger in FINGER_JOINTS:
-            if self._gripping:  # the motors are off; _press_fingers pushes
-                self.client.setJointMotorControl2(self.body, finger, self.client.VELOCITY_CONTROL, force=0.0)
-            else:
-                self.client.setJointMotorControl2(self.body, finger, self.client.POSITION_CONTROL,
-                                                  targetPosition=self._finger_target, force=self.finger_force,
-                                                  maxVelocity=FINGER_SPEED)
+            self.client.setJointMotorControl2(self.body, finger, self.client.POSITION_CONTROL,
+                                              targetPosition=self._finger_target, force=self.finger_force,
+                                              maxVelocity=FINGER_SPEED)
 
     @property
     def _gripping(self) -> bool:
