@@ -33,6 +33,16 @@ def test_probability_of_improvement_for_the_paper_comparisons():
     assert result["dual > single view"] == pytest.approx((0.5, 0.5, 0.5))  # ties count half
 
 
+def test_probability_of_improvement_for_the_projects_method():
+    scores = {"PushGraspGain-v0": np.array([[0.9, 0.8], [0.7, 0.9]]), "PushGrasp-v0": np.array([[0.8, 0.8], [0.1, 0.2]]),
+              "GraspOnly-v0": np.full((2, 2), 0.95)}
+    result = probabilities_of_improvement(scores, reps=500)
+    assert set(result) == {"project's method > PushGrasp-v0", "project's method > grasp only", "push + grasp > grasp only"}
+    # per family the share of (run, other run) pairs won, ties half: 3 of 4, then 3.5 of 4; averaged over families
+    assert result["project's method > PushGrasp-v0"][0] == pytest.approx(((1 + 1 + 0 + 1) / 4 + (0.5 + 1 + 1 + 1) / 4) / 2)
+    assert result["project's method > grasp only"] == pytest.approx((0.0, 0.0, 0.0))
+
+
 def test_mean_curve_band_over_runs():
     grid = np.array([0, 5, 10, 20])
     curves = [(np.array([5, 10]), np.array([0.2, 0.2])), (np.array([5, 10]), np.array([0.4, 0.4]))]

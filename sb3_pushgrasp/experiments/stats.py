@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["PAPER_COMPARISONS", "format_interval", "interval_estimates", "mean_curve_band", "probabilities_of_improvement"]
+__all__ = ["COMPARISONS", "PAPER_COMPARISONS", "PROJECT_COMPARISONS", "format_interval", "interval_estimates",
+           "mean_curve_band", "probabilities_of_improvement"]
 
 # The paper's three claims: (better method, compared with)
 PAPER_COMPARISONS = (
@@ -22,6 +23,12 @@ PAPER_COMPARISONS = (
     ("PushGrasp-v0", "PushGraspSingleView-v0", "dual > single view"),
     ("PushGrasp-v0", "GraspOnly-v0", "push + grasp > grasp only"),
 )
+# The project's method against the paper's method and against grasping alone
+PROJECT_COMPARISONS = (
+    ("PushGraspGain-v0", "PushGrasp-v0", "project's method > PushGrasp-v0"),
+    ("PushGraspGain-v0", "GraspOnly-v0", "project's method > grasp only"),
+)
+COMPARISONS = PAPER_COMPARISONS + PROJECT_COMPARISONS
 DEFAULT_REPS = 2000  # bootstrap resamples: 95 % bounds stable to about 0.01 on scores in [0, 1]
 
 
@@ -74,7 +81,7 @@ def interval_estimates(scores: Mapping[str, np.ndarray], reps: int = DEFAULT_REP
     return results
 
 
-def probabilities_of_improvement(scores: Mapping[str, np.ndarray], pairs: tuple[tuple[str, str, str], ...] = PAPER_COMPARISONS,
+def probabilities_of_improvement(scores: Mapping[str, np.ndarray], pairs: tuple[tuple[str, str, str], ...] = COMPARISONS,
                                  reps: int = DEFAULT_REPS, seed: int = 0) -> dict[str, tuple[float, float, float]]:
     """``{label: (P(X > Y), low, high)}`` for each ``(X, Y, label)`` whose methods both have scores:
     the chance that a run of X beats a run of Y on a task (ties count half), with a bootstrap interval."""

@@ -11,7 +11,8 @@ Without ``address`` the sweep starts a local Ray with the machine's cores, one r
 ``"ray://host:port"`` joins a running cluster. The table gives, per method and metric, the
 interquartile mean over seeds and families with its stratified-bootstrap 95 % interval
 (:mod:`~sb3_pushgrasp.experiments.stats`), and the probability of improvement for the paper's
-three comparisons.
+three comparisons and for the project's method over ``PushGrasp-v0`` and ``GraspOnly-v0``
+(:data:`~sb3_pushgrasp.experiments.stats.COMPARISONS`).
 """
 
 from __future__ import annotations
