@@ -77,3 +77,26 @@ def test_the_challenging_suite_gets_enough_episodes_in_all_not_per_file():
     assert episodes_per_scene("random", 50) == 50
     per_file = episodes_per_scene(CHALLENGING, 50)
     assert per_file * files >= 50 and (per_file - 1) * files < 50
+
+
+def _grasp_log(folder, outcomes) -> str:
+    """A run folder whose actions.csv holds one grasp per step with these outcomes."""
+    folder.mkdir()
+    with open(folder / "actions.csv", "w", encoding="utf-8") as handle:
+        handle.write("step,primitive,grasp_success\n")
+        handle.writelines(f"{step},grasp,{success}\n" for step, success in enumerate(outcomes, start=1))
+    return str(folder)
+
+
+def test_steps_to_80_and_60_percent_count_the_budget_where_never_reached(tmp_path):
+    from sb3_pushgrasp.experiments.sweep import _convergence, format_sweep
+
+    sure = _grasp_log(tmp_path / "sure", [True] * 250)  # a full 200-attempt window at 100 % from step 200
+    sevens = _grasp_log(tmp_path / "sevens", ([True] * 7 + [False] * 3) * 30)  # 70 %: never 80 %, 60 % at step 200
+    speed = _convergence([{"log_dir": sure}, {"log_dir": sevens}], reps=200)
+    assert speed["runs_reaching"] == 1 and speed["steps"][0] == (200 + 300) / 2  # the budget: 300 actions
+    assert speed["at_60"]["runs_reaching"] == 2 and tuple(speed["at_60"]["steps"]) == (200, 200, 200)
+    table = {"m": {"seeds": [0, 1], "families": [], "episodes": {}, "per_family": {}, "convergence": speed,
+                   "grasp_success": (0, 0, 0), "completion": (0, 0, 0), "action_efficiency": (0, 0, 0)}}
+    assert "| m | 1 of 2 | 250 [200, 300] |" in format_sweep({"table": table, "improvement": {}})
+    assert "| 2 of 2 | 200 [200, 200] |" in format_sweep({"table": table, "improvement": {}})

@@ -39,10 +39,10 @@ DESCRIPTIONS = {
              "evaluated on each scene family. Finished runs are reused, checkpointed ones resumed; a failed run is "
              "reported while the others go on (exit status 1); Ctrl-C leaves every run resumable. Writes sweep.md "
              "(per method: grasp success, completion and action efficiency as IQM [95 % CI] over seeds and families, "
-             "and per family; the first step at 80 % rolling grasp success; the probability of improvement for the "
-             "paper's three comparisons and for PushGraspGain-v0 over PushGrasp-v0 and GraspOnly-v0), sweep.json and sweep.png. An evaluation already written for the same model "
-             "is reused; --report-only trains nothing and reports the finished runs. Needs the sweep extra (Ray, "
-             "rliable).",
+             "and per family; the first step at 80 % and at 60 % rolling grasp success; the probability of "
+             "improvement for the paper's three comparisons and for PushGraspGain-v0 over PushGrasp-v0 and "
+             "GraspOnly-v0), sweep.json and sweep.png. An evaluation already written for the same model is reused; "
+             "--report-only trains nothing and reports the finished runs. Needs the sweep extra (Ray, rliable).",
     "ship": "Make the best of several finished runs the package's model (what evaluate, visualize, generalization "
             "and record use without --model): the run with the highest final rolling grasp success in training "
             "(last 200 grasp attempts of its actions.csv; ties: earlier first step at 80 %, then lower seed), never "

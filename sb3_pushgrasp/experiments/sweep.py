@@ -232,22 +232,28 @@ def _aggregate(results: list[dict[str, Any]], reps: int) -> dict[str, Any]:
 
 def _convergence(runs: list[dict[str, Any]], reps: int) -> dict[str, Any]:
     """First training step at which a full window of 200 grasp attempts reached 80 % (docs/design.md §9),
-    per run; a run that never did counts as its budget (so the IQM is a lower bound then)."""
+    per run, and the same at 60 % (``"at_60"``) for methods that do not get to 80 %; a run that never
+    did counts as its budget (so the IQM is a lower bound then)."""
     from sb3_pushgrasp.experiments.ablation import learning_speed
     from sb3_pushgrasp.experiments.stats import interval_estimates
 
-    steps, reached, finals = [], 0, []
-    for run in runs:
-        speed = learning_speed(run["log_dir"])
-        finals.append(speed["final_rolling_success"])
-        if speed["steps_to_threshold"] is not None:
-            reached += 1
-            steps.append(speed["steps_to_threshold"])
-        else:
-            steps.append(_budget(run["log_dir"]))
+    finals = [learning_speed(run["log_dir"])["final_rolling_success"] for run in runs]
+    result = _steps_to(runs, 0.8, reps)
+    result.update(at_60=_steps_to(runs, 0.6, reps), runs=len(runs),
+                  final_rolling_success=interval_estimates({"runs": np.array(finals)}, reps=reps)["runs"])
+    return result
+
+
+def _steps_to(runs: list[dict[str, Any]], threshold: float, reps: int) -> dict[str, Any]:
+    """``steps`` (IQM [95 % CI] over runs of the first step at ``threshold`` rolling success, the
+    budget where never) and ``runs_reaching``."""
+    from sb3_pushgrasp.experiments.ablation import learning_speed
+    from sb3_pushgrasp.experiments.stats import interval_estimates
+
+    crossings = [learning_speed(run["log_dir"], threshold=threshold)["steps_to_threshold"] for run in runs]
+    steps = [_budget(run["log_dir"]) if step is None else step for run, step in zip(runs, crossings, strict=True)]
     return {"steps": interval_estimates({"runs": np.array(steps, dtype=float)}, reps=reps)["runs"],
-            "runs_reaching": reached, "runs": len(runs),
-            "final_rolling_success": interval_estimates({"runs": np.array(finals)}, reps=reps)["runs"]}
+            "runs_reaching": sum(step is not None for step in crossings)}
 
 
 def _budget(log_dir: str) -> int:
@@ -257,6 +263,11 @@ def _budget(log_dir: str) -> int:
 
     timesteps = (read_run_file(os.path.join(log_dir, "model.zip")) or {}).get("timesteps")
     return int(timesteps) if timesteps else len(read_actions(log_dir))
+
+
+def _steps(crossing: dict[str, Any]) -> str:
+    value, low, high = crossing["steps"]
+    return f"{value:.0f} [{low:.0f}, {high:.0f}]"
 
 
 def format_sweep(summary: dict[str, Any]) -> str:
@@ -275,13 +286,14 @@ def format_sweep(summary: dict[str, Any]) -> str:
         for family, values in row.get("per_family", {}).items():
             lines.append(f"| {method} | {family} | " + " | ".join(format_interval(values[m]) for m in METRICS) + " |")
     lines += ["", "| method | runs reaching 80 % rolling success | first step at 80 % (IQM; budget where never) "
-              "| final rolling success |", "| --- | --- | --- | --- |"]
+              "| final rolling success | runs reaching 60 % | first step at 60 % |", "| --- | --- | --- | --- | --- | --- |"]
     for method, row in summary["table"].items():
         if "convergence" in row:
             speed = row["convergence"]
-            value, low, high = speed["steps"]
-            lines.append(f"| {method} | {speed['runs_reaching']} of {speed['runs']} | {value:.0f} [{low:.0f}, {high:.0f}] "
-                         f"| {format_interval(speed['final_rolling_success'])} |")
+            at_60 = speed.get("at_60")  # absent from sweep.json files written before it was added
+            lines.append(f"| {method} | {speed['runs_reaching']} of {speed['runs']} | {_steps(speed)} "
+                         f"| {format_interval(speed['final_rolling_success'])} | "
+                         + (f"{at_60['runs_reaching']} of {speed['runs']} | {_steps(at_60)} |" if at_60 else "— | — |"))
     if summary["improvement"]:
         completion = summary.get("improvement_completion", {})
         lines += ["", "| comparison | probability of improvement [95 % CI]: grasp success | completion |",
