@@ -65,6 +65,10 @@ def test_a_finished_evaluation_is_reused_only_for_the_same_model_seed_and_episod
     assert finished_evaluation(str(output), str(model), 0, 50) is None  # nothing written yet
     summary = {"model": str(model.resolve()), "seed": 0, "episodes": 50, "grasp_success": 0.5}
     output.write_text(json.dumps(summary))
+    assert finished_evaluation(str(output), str(model), 0, 50) is None  # made before the failure memory
+    output.write_text(json.dumps({**summary, "failure_memory": False}))
+    assert finished_evaluation(str(output), str(model), 0, 50) is None  # the bare greedy policy
+    output.write_text(json.dumps({**summary, "failure_memory": True}))
     assert finished_evaluation(str(output), str(model), 0, 50)["grasp_success"] == 0.5
     assert finished_evaluation(str(output), str(model), 1, 50) is None  # another seed
     assert finished_evaluation(str(output), str(model), 0, 60) is None  # too few episodes

@@ -114,6 +114,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--seed", type=int, default=0, help="episode k plays seed 1,000,000 + seed + k (default: 0)")
     evaluate.add_argument("--output", help="JSON file (default: evaluation.json in the working directory)")
     evaluate.add_argument("--device", default="auto", help="torch device (default: auto)")
+    evaluate.add_argument("--no-failure-memory", action="store_true",
+                          help="the bare greedy policy: may repeat an action that changed nothing (default: no "
+                               "action is tried again, with its neighbours, until the scene changes)")
     evaluate.set_defaults(handler=handlers.evaluate_command)
 
     general = command("generalization", "the paper's Table I: novel shapes in 1U+5K, 3U+3K, 5U+1K")

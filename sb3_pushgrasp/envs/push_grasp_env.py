@@ -25,7 +25,7 @@ from sb3_pushgrasp.sim.simulator import display_problem
 from sb3_pushgrasp.sim.tabletop import ActionOutcome, Tabletop
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, Heightmap, WorkspaceBounds
 
-__all__ = ["PushGraspEnv", "change_threshold_pixels"]
+__all__ = ["CHANGE_HEIGHT", "PushGraspEnv", "change_threshold_pixels"]
 
 CHANGE_HEIGHT = 0.01  # metres: a pixel whose height moved more than this changed
 PUSH_CLEARANCE = 0.01  # push this far above the local support surface, metres

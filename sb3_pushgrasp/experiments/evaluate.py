@@ -73,21 +73,27 @@ def print_episode(label: str) -> Callable[[int, int, EpisodeStats, list[EpisodeS
 
 
 def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: int = 1000, scene: Any = None,
-                 on_episode: Callable[[int, int, EpisodeStats, list[EpisodeStats]], None] | None = None) -> list[EpisodeStats]:
+                 on_episode: Callable[[int, int, EpisodeStats, list[EpisodeStats]], None] | None = None,
+                 memory: bool = True) -> list[EpisodeStats]:
     """Greedy episodes on seeds ``seed + EVAL_SEED_OFFSET + k``; each ends when the env says so.
 
     :param scene: a :class:`~sb3_pushgrasp.sim.scenes.SceneSpec` to play in every episode: as it
         is in the first, each object shifted by a seeded ±3 mm (``SCENE_JITTER``) in the others.
     :param on_episode: called after each episode with ``(k, episodes, its stats, all so far)``.
+    :param memory: act through a :class:`~sb3_pushgrasp.experiments.failure_memory.FailureMemory` (no action
+        repeated in a scene it did not change); ``False``: the bare greedy policy.
     """
+    from sb3_pushgrasp.experiments.failure_memory import GreedyActor
+
+    act = GreedyActor(model, env, memory)
     results: list[EpisodeStats] = []
     for k in range(episodes):
         episode_seed = seed + EVAL_SEED_OFFSET + k
         obs, info = env.reset(seed=episode_seed, options=_episode_options(scene, k, episode_seed))
+        act.reset()
         stats = EpisodeStats(episode_seed, int(info.get("num_objects", 0)), 0, 0, 0, 0, 0, [])
         for _ in range(max_actions):  # bounded even if an env never truncates
-            action, _ = model.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, info = env.step(int(action))
+            obs, _, terminated, truncated, info = env.step(act(obs))
             stats.actions += 1
             if info["primitive"] == "push":
                 stats.pushes += 1
@@ -175,7 +181,7 @@ def _scene_files(scenario: str | None) -> list[str]:
 
 def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = None, episodes: int = 30, seed: int = 0,
              output: str | None = None, env_overrides: dict[str, Any] | None = None, device: str = "auto",
-             progress: bool = False) -> dict[str, Any]:
+             progress: bool = False, memory: bool = True) -> dict[str, Any]:
     """Evaluate a saved model; writes ``output`` (default: ``evaluation.json`` in the working directory,
     never beside the model, which for the shipped one is inside the installed package).
 
@@ -183,6 +189,8 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
         times, jittered after the first; ``"challenging"`` plays every file of the shipped suite
         ``episodes`` times and adds ``per_file`` summaries.
     :param progress: print a line per episode.
+    :param memory: act through a :class:`~sb3_pushgrasp.experiments.failure_memory.FailureMemory` (the
+        protocol of docs/design.md §9; recorded as ``failure_memory``); ``False``: the bare greedy policy.
     """
     from sb3_pushgrasp.experiments.train import make_env
     from sb3_pushgrasp.sim.scene_files import read_scene_file
@@ -200,15 +208,18 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
             for path in files:
                 name = os.path.splitext(os.path.basename(path))[0]
                 shown = print_episode(f"{name}: ") if progress else None
-                file_stats = run_episodes(model, env, episodes, seed, scene=read_scene_file(path), on_episode=shown)
+                file_stats = run_episodes(model, env, episodes, seed, scene=read_scene_file(path), on_episode=shown,
+                                          memory=memory)
                 per_file[name] = summarize(file_stats)
                 stats += file_stats
         else:
-            stats = run_episodes(model, env, episodes, seed, on_episode=print_episode("") if progress else None)
+            stats = run_episodes(model, env, episodes, seed, on_episode=print_episode("") if progress else None,
+                                 memory=memory)
     finally:
         env.close()
     result = {"model": os.path.abspath(model_path), "env_id": env_id, "env_kwargs": kwargs, "seed": seed,
-              "scenario": scenario, **summarize(stats), "per_episode": [asdict(s) for s in stats]}
+              "scenario": scenario, "failure_memory": memory, **summarize(stats),
+              "per_episode": [asdict(s) for s in stats]}
     if len(files) > 1:
         result["per_file"] = per_file
     output = output or DEFAULT_OUTPUT

@@ -30,16 +30,19 @@ def schedule(novel_per_scene: int, appearances: int) -> list[list[str]]:
 
 def generalization(model_path: str, appearances: int = 30, seed: int = 0,
                    env_overrides: dict[str, Any] | None = None, progress: bool = False,
-                   activity: dict[str, dict[str, int]] | None = None) -> dict[str, dict[str, list[int]]]:
+                   activity: dict[str, dict[str, int]] | None = None, memory: bool = True) -> dict[str, dict[str, list[int]]]:
     """``{group: {shape: [successes, appearances]}}`` for every group of the paper.
 
     :param progress: print a line per scene.
+    :param memory: act through a :class:`~sb3_pushgrasp.experiments.failure_memory.FailureMemory` (the
+        evaluation protocol, docs/design.md §9); ``False``: the bare greedy policy.
     :param activity: if given, filled with ``{group: {"scenes", "actions", "pushes", "grasps",
         "objects_out"}}``, totals over the group's scenes: how the scenes were spent, which the
         paper's table does not show.
     """
     from sb3_pushgrasp.experiments.evaluate import EVAL_SEED_OFFSET, env_settings, load_model
     from sb3_pushgrasp.experiments.train import make_env
+    from sb3_pushgrasp.experiments.failure_memory import GreedyActor
     from sb3_pushgrasp.sim.objects import shape_names
     from sb3_pushgrasp.sim.scenes import scattered_scene
 
@@ -52,6 +55,7 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
     table: dict[str, dict[str, list[int]]] = {}
     try:
         model = load_model(model_path, env)
+        act = GreedyActor(model, env, memory)
         for novel_count, known_count in GROUPS:
             group = f"{novel_count}U+{known_count}K"
             counts = {shape: [0, 0] for shape in NOVEL}
@@ -60,11 +64,11 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
             for index, novel_shapes in enumerate(scenes):
                 shapes = novel_shapes + [known[int(k)] for k in rng.integers(len(known), size=known_count)]
                 obs, _ = env.reset(seed=int(rng.integers(1 << 31)), options={"scene": scattered_scene(rng, shapes)})
+                act.reset()
                 for shape in novel_shapes:
                     counts[shape][1] += 1
                 for _ in range(1000):  # bounded; the env truncates much earlier
-                    action, _ = model.predict(obs, deterministic=True)
-                    obs, _, terminated, truncated, info = env.step(int(action))
+                    obs, _, terminated, truncated, info = env.step(act(obs))
                     if info["grasp_success"] and info["grasped_shape"] in counts:
                         counts[info["grasped_shape"]][0] += 1
                     _count_action(spent, info)

@@ -53,17 +53,23 @@ def _append_view(views: list[np.ndarray], env: Any) -> None:
     views.append(env.render())
 
 
-def play_greedy(model: Any, env: Any, seed: int, max_actions: int, steps_per_view: int = STEPS_PER_VIEW) -> Iterator[Frame]:
+def play_greedy(model: Any, env: Any, seed: int, max_actions: int, steps_per_view: int = STEPS_PER_VIEW,
+                memory: bool = True) -> Iterator[Frame]:
     """Greedy episode on ``env`` (a wrapped or bare :class:`PushGraspEnv` with ``render_mode="rgb_array"``),
-    one :class:`Frame` per action and one for the end; at most ``max_actions`` actions.
+    one :class:`Frame` per action and one for the end; at most ``max_actions`` actions, acting as
+    the evaluation does (through a :class:`~sb3_pushgrasp.experiments.failure_memory.FailureMemory` unless
+    ``memory=False``).
 
     :param steps_per_view: physics steps (1/240 s each) between the oblique views taken during an action.
     """
+    from sb3_pushgrasp.experiments.failure_memory import GreedyActor
+
     base = env.unwrapped
+    act = GreedyActor(model, env, memory)
     obs, info = env.reset(seed=seed)
     for step in range(1, max_actions + 1):
         views, color = [env.render()], base.heightmap.color
-        action, _ = model.predict(obs, deterministic=True)
+        action = act(obs)
         decoded = base.codec.decode(int(action))
         with base.world.watching(partial(_append_view, views, env), steps_per_view):
             obs, _, terminated, truncated, info = env.step(int(action))

@@ -96,7 +96,8 @@ def episodes_per_scene(scenario: str, episodes: int) -> int:
 
 def finished_evaluation(output: str, model_path: str, seed: int, episodes: int) -> dict[str, Any] | None:
     """The summary in ``output`` if it evaluated this very model file (written after it) on the
-    same seed with at least ``episodes`` episodes per scene; else None (evaluate again)."""
+    same seed with at least ``episodes`` episodes per scene, through the failure memory; else None
+    (evaluate again)."""
     if not os.path.isfile(output) or os.path.getmtime(output) < os.path.getmtime(model_path):
         return None
     try:
@@ -107,7 +108,8 @@ def finished_evaluation(output: str, model_path: str, seed: int, episodes: int) 
     per_scene = [summary.get("episodes", 0)] if "per_file" not in summary else \
         [entry.get("episodes", 0) for entry in summary["per_file"].values()]
     same_model = summary.get("model") == os.path.abspath(model_path) and summary.get("seed") == seed
-    return summary if same_model and min(per_scene, default=0) >= episodes else None
+    same_protocol = summary.get("failure_memory") is True  # evaluations before the memory (docs/design.md §9) are redone
+    return summary if same_model and same_protocol and min(per_scene, default=0) >= episodes else None
 
 
 def _progress(spec: RunSpec, started: float, total: int | None) -> str:

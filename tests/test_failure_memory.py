@@ -1,0 +1,85 @@
+"""The evaluation protocol's failure memory: no action tried again, with its neighbours, in a scene
+it did not change; on scripted Q maps, then a real env and model at test sizes."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from sb3_pushgrasp.envs.push_grasp_env import change_threshold_pixels
+from sb3_pushgrasp.experiments.failure_memory import NEIGHBOUR_RADIUS, NEIGHBOUR_ROTATIONS, FailureMemory, GreedyActor
+
+SHAPE = (2, 4, 32, 32)
+RESOLUTION = 0.448 / 32  # the default workspace at 32 x 32: 14 mm per pixel, so the radius is 1.43 px
+
+
+def _q_with_peak(primitive: int, rotation: int, row: int, col: int) -> np.ndarray:
+    q = np.random.default_rng(0).uniform(0.0, 0.5, SHAPE)
+    q[primitive, rotation, row, col] = 2.0
+    return q
+
+
+def test_an_action_that_changed_nothing_is_masked_with_its_neighbours_until_the_scene_changes():
+    memory = FailureMemory(SHAPE, RESOLUTION)
+    q, height = _q_with_peak(1, 0, 10, 31), np.zeros((32, 32))
+    first = memory.choose(q, height)
+    assert first == np.ravel_multi_index((1, 0, 10, 31), SHAPE)
+    second = memory.choose(q, height)  # the same height map: the first action changed nothing
+    assert second != first
+    # masked: grasps at rotations 3, 0, 1 (wrapping), pixels within 1.43 px of (10, 31), clipped at the edge
+    masked = np.argwhere(memory.masked)
+    assert sorted(set(masked[:, 1])) == [0, 1, 3] and set(masked[:, 0]) == {1}
+    assert len(masked) == 3 * 6  # rows 9-11 x columns 30-31 at each of the three rotations
+    assert np.abs(masked[:, 2:] - [10, 31]).max() <= NEIGHBOUR_RADIUS / RESOLUTION
+    assert not memory.masked[np.unravel_index(second, SHAPE)]
+    changed = height.copy()
+    changed.reshape(-1)[:change_threshold_pixels(32) + 1] = 0.05  # enough pixels rose by 5 cm
+    assert memory.choose(q, changed) == first and not memory.masked.any()
+
+
+def test_the_memory_accumulates_forgets_at_reset_and_never_leaves_no_action():
+    memory = FailureMemory((1, 2, 4, 4), 0.448 / 4)  # 11 cm pixels: a tried action masks only its own pixel
+    q, height = np.arange(32, dtype=float).reshape(1, 2, 4, 4), np.zeros((4, 4))
+    tried = [memory.choose(q, height) for _ in range(16)]  # each masks its pixel at both rotations
+    assert sorted(tried) == list(range(16, 32))  # the 16 pixels, best first, at the better rotation
+    assert memory.choose(q, height) == 31 and memory.masked.all()  # everything masked: the plain argmax again
+    memory.reset()
+    assert not memory.masked.any() and memory.choose(q, height) == 31
+
+
+@pytest.mark.parametrize("shape, resolution", [((2, 4, 32), 0.01), ((2, 4, 32, 16), 0.01), (SHAPE, 0.0)])
+def test_bad_memory_settings_are_named(shape, resolution):
+    with pytest.raises(ValueError, match=r"shape must be|resolution must be"):
+        FailureMemory(shape, resolution)
+
+
+def test_the_greedy_actor_never_repeats_what_changed_nothing_in_a_real_episode():
+    import sb3_pushgrasp  # noqa: F401  (registers the ids)
+    from sb3_pushgrasp import PushGraspDQN
+
+    env = gym.make("PushGrasp-v0", heightmap_size=32, num_rotations=4, camera_image_size=(160, 120), num_objects=3)
+    model = PushGraspDQN("PushGraspPolicy", env, seed=0, policy_kwargs=dict(num_rotations=4, backbone="small"))
+    bare, actor = GreedyActor(model, env, memory=False), GreedyActor(model, env)
+    obs, _ = env.reset(seed=3)
+    assert actor(obs) == bare(obs) == int(model.predict(obs, deterministic=True)[0])  # nothing tried yet
+    actor.reset()
+    codec, unchanged = env.unwrapped.codec, 0
+    previous = None
+    for _ in range(8):
+        action = actor(obs)
+        if previous is not None:
+            before, after = codec.decode(previous), codec.decode(action)
+            close = (after.primitive == before.primitive and np.hypot(after.row - before.row, after.col - before.col)
+                     <= NEIGHBOUR_RADIUS / env.unwrapped.world.grid.resolution
+                     and min((after.rotation - before.rotation) % 4, (before.rotation - after.rotation) % 4)
+                     <= NEIGHBOUR_ROTATIONS)
+            assert not close, f"{after} repeats {before} in a scene it did not change"
+        obs, _, terminated, truncated, info = env.step(action)
+        nothing = info["changed_pixels"] <= env.unwrapped.change_threshold and not info["grasp_success"]
+        unchanged += nothing
+        previous = action if nothing else None
+        if terminated or truncated:
+            break
+    env.close()
+    assert unchanged >= 1  # the untrained policy did meet a scene it left unchanged
