@@ -10,13 +10,14 @@
 # Stages (default: all, in this order):
 #   method  PushGraspGain-v0 seeds 0-2; seeds 0 and 1 are the pilot's runs of PILOT_DESIGN
 #           (docs/results/pilot_gain/pilot.sh), linked, not retrained (its config must be the zoo config's)
-#   paper   the paper's four methods, seeds 0-2
+#   paper   the paper's four methods, seeds 0-2 (GraspOnly-v0 first)
 #   more    seeds 3 and 4 of PushGrasp-v0 and GraspOnly-v0
 #   report  the tables of everything finished (sweep.md)
 cd "$(dirname "$0")/../../.."
 HERE=docs/results/franka_hand
 RUNS=runs/franka_hand
-PAPER="PushGrasp-v0 PushGraspSingleView-v0 GraspOnly-v0 PushGraspSingleReward-v0"
+# grasp only first: issue 28 holds the method against it on the challenging suite
+PAPER="GraspOnly-v0 PushGrasp-v0 PushGraspSingleView-v0 PushGraspSingleReward-v0"
 COMMON="--profile fast --episodes 50 --scenarios random covering gathering challenging --num-cpus 2 --cpus-per-run 1 --log-dir $RUNS --progress-seconds 300"
 
 link_pilot() {  # the pilot's finished runs of PILOT_DESIGN as the method's seeds 0 and 1
