@@ -33,7 +33,9 @@ PushGraspSingleView-v0: *paper
 GraspOnly-v0: *paper
 PushGraspSingleReward-v0: *paper
 # The project's method (docs/design.md §6a): pushes paid only for a gain in graspability, and a push
-# that gained nothing learnt with no future value. gamma 0.5 as VPG's until the pilot (issue 28) chooses.
+# that gained nothing learnt with no future value; gamma 0.5 (VPG's). Exploration "beside": the
+# pilot's design C (issue 28), chosen on training-time figures over 2 seeds (docs/results.md).
 PushGraspGain-v0:
   <<: *paper
   gamma: 0.5
+  exploration: beside
