@@ -1,4 +1,4 @@
-# Pilot design C of issue 28: PushGraspGain-v0 at the fast profile (as zoo_configs/pushgrasp_dqn_fast.yml)
+# Pilot design C of issue 28: PushGraspGain-v0 at the fast profile (zoo_configs/pushgrasp_dqn_fast.yml since the pilot chose it)
 # with exploration "beside": exploring pushes start on the table beside an object and go towards it.
 PushGraspGain-v0:
   n_timesteps: 3000

@@ -1,4 +1,4 @@
-# Pilot design E of issue 28: PushGraspGain-v0 at the fast profile (as zoo_configs/pushgrasp_dqn_fast.yml)
+# Pilot design E of issue 28: PushGraspGain-v0 at the fast profile (design A, object.yml)
 # with Xu et al.'s grasp-first phase: the first 500 actions are grasps (PushGraspDQN grasp_first).
 PushGraspGain-v0:
   n_timesteps: 3000

@@ -1,4 +1,4 @@
-# Pilot design F of issue 28: PushGraspGain-v0 at the fast profile (as zoo_configs/pushgrasp_dqn_fast.yml)
+# Pilot design F of issue 28: PushGraspGain-v0 at the fast profile (design A, object.yml)
 # trained on a blend of scenes: per episode random 3 times in 4, packed once.
 PushGraspGain-v0:
   n_timesteps: 3000

@@ -4,7 +4,7 @@
 # checkpointed one resumed. Two runs at a time, one torch thread each (a 2-core CPU). A finished
 # run's small files (actions.csv, monitor.csv, run.json, its log) are copied next to this script,
 # to be committed; the checkpoints stay in runs/.
-#   A: zoo_configs/pushgrasp_dqn_fast.yml (gamma 0.5, exploration "object")
+#   A: object.yml (the fast profile, gamma 0.5, exploration "object"; the zoo config before the pilot chose C)
 #   B: symmetry.yml (A + grasp_symmetry)        C: beside.yml (A with exploration "beside")
 #   D: surprise.yml (A + surprise_replay)       E: grasp_first.yml (A + grasp_first 500)
 #   F: packed_blend.yml (A on scenes "random:3,packed:1")
@@ -16,7 +16,7 @@ SB3=.venv/bin/sb3-pushgrasp
 HERE=docs/results/pilot_gain
 config_of() {
     case "$1" in
-        A) echo zoo_configs/pushgrasp_dqn_fast.yml ;;
+        A) echo "$HERE/object.yml" ;;
         B) echo "$HERE/symmetry.yml" ;;
         C) echo "$HERE/beside.yml" ;;
         D) echo "$HERE/surprise.yml" ;;

@@ -1,4 +1,4 @@
-# Pilot design B of issue 28: PushGraspGain-v0 at the fast profile (as zoo_configs/pushgrasp_dqn_fast.yml)
+# Pilot design B of issue 28: PushGraspGain-v0 at the fast profile (design A, object.yml)
 # with VPG's opposite-rotation grasp label (PushGraspDQN grasp_symmetry).
 PushGraspGain-v0:
   n_timesteps: 3000

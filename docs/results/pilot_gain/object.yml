@@ -1,0 +1,27 @@
+# Pilot design A of issue 28: PushGraspGain-v0 at the fast profile with exploration "object" (what
+# zoo_configs/pushgrasp_dqn_fast.yml gave it until the pilot chose "beside", design C).
+PushGraspGain-v0:
+  n_timesteps: 3000
+  policy: PushGraspPolicy
+  env_kwargs:
+    heightmap_size: 112
+    camera_image_size: [320, 240]
+    num_rotations: 16
+  policy_kwargs:
+    num_rotations: 16
+    backbone: small
+    input_zoom: 2
+    precision: auto
+    rotation_chunk: 16
+  learning_rate: 1.0e-4
+  gamma: 0.5
+  buffer_size: 3000
+  learning_starts: 50
+  batch_size: 4
+  train_freq: 1
+  gradient_steps: 1
+  target_update_interval: 100
+  exploration_fraction: 0.5
+  exploration_initial_eps: 0.65
+  exploration_final_eps: 0.1
+  exploration: object
