@@ -25,7 +25,7 @@ from sb3_pushgrasp.sim.simulator import display_problem
 from sb3_pushgrasp.sim.tabletop import ActionOutcome, Tabletop
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, Heightmap, WorkspaceBounds
 
-__all__ = ["CHANGE_HEIGHT", "PushGraspEnv", "change_threshold_pixels"]
+__all__ = ["PushGraspEnv", "change_threshold_pixels", "changed_pixels"]
 
 CHANGE_HEIGHT = 0.01  # metres: a pixel whose height moved more than this changed
 PUSH_CLEARANCE = 0.01  # push this far above the local support surface, metres
@@ -35,6 +35,11 @@ RENDER_SIZE = (480, 360)
 def change_threshold_pixels(heightmap_size: int) -> int:
     """Changed pixels that count as 'the scene changed': 300 at 224 x 224, scaled by area."""
     return max(1, round(300 * (heightmap_size / 224) ** 2))
+
+
+def changed_pixels(before: np.ndarray, after: np.ndarray) -> int:
+    """Pixels whose height moved by more than ``CHANGE_HEIGHT`` between two height maps of one shape."""
+    return int(np.count_nonzero(np.abs(after - before) > CHANGE_HEIGHT))
 
 
 class PushGraspEnv(gym.Env):
@@ -251,7 +256,7 @@ class PushGraspEnv(gym.Env):
     @staticmethod
     def _change(before: np.ndarray, after: np.ndarray) -> tuple[int, float]:
         """Changed pixels (height moved > 1 cm) and tau = changed / occupied before, in [0, 1]."""
-        changed = int(np.count_nonzero(np.abs(after - before) > CHANGE_HEIGHT))
+        changed = changed_pixels(before, after)
         occupied = int(np.count_nonzero(before > OCCUPIED_HEIGHT))
         ratio = 0.0 if occupied == 0 else min(1.0, changed / occupied)
         return changed, ratio

@@ -8,7 +8,7 @@ remembers what it just tried. :class:`FailureMemory` is that memory: while the s
 unchanged it keeps the actions tried in it and masks each, with its neighbourhood (the same
 primitive, rotations within ±``NEIGHBOUR_ROTATIONS``, pixels within ``NEIGHBOUR_RADIUS``), before
 the argmax; a change clears it. "Changed" is the env's criterion (docs/design.md §6): more than
-``change_threshold_pixels(S)`` pixels whose height moved by more than ``CHANGE_HEIGHT``.
+``change_threshold_pixels(S)`` pixels whose height moved by more than 1 cm (``changed_pixels``).
 
 :class:`GreedyActor` applies it to any model with a ``PushGraspPolicy``; every evaluation of the
 project (``evaluate``, ``sweep``, ``generalization``, ``record``) acts through it, for every method
@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_pushgrasp.envs.push_grasp_env import CHANGE_HEIGHT, change_threshold_pixels
+from sb3_pushgrasp.envs.push_grasp_env import change_threshold_pixels, changed_pixels
 
 __all__ = ["NEIGHBOUR_RADIUS", "NEIGHBOUR_ROTATIONS", "FailureMemory", "GreedyActor"]
 
@@ -74,8 +74,7 @@ class FailureMemory:
         """Mask the last action if the scene did not change since it, else forget every mask."""
         if self._last_height is None or self._last_action is None:
             return
-        changed = int(np.count_nonzero(np.abs(height - self._last_height) > CHANGE_HEIGHT))
-        if changed > self.change_pixels:
+        if changed_pixels(self._last_height, height) > self.change_pixels:
             self.masked[:] = False
         else:
             self._mask_around(self._last_action)

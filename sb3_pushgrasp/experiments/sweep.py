@@ -236,23 +236,24 @@ def _convergence(runs: list[dict[str, Any]], reps: int) -> dict[str, Any]:
     """First training step at which a full window of 200 grasp attempts reached 80 % (docs/design.md §9),
     per run, and the same at 60 % (``"at_60"``) for methods that do not get to 80 %; a run that never
     did counts as its budget (so the IQM is a lower bound then)."""
-    from sb3_pushgrasp.experiments.ablation import learning_speed
+    from sb3_pushgrasp.experiments.ablation import THRESHOLD, learning_speed
     from sb3_pushgrasp.experiments.stats import interval_estimates
 
-    finals = [learning_speed(run["log_dir"])["final_rolling_success"] for run in runs]
-    result = _steps_to(runs, 0.8, reps)
-    result.update(at_60=_steps_to(runs, 0.6, reps), runs=len(runs),
-                  final_rolling_success=interval_estimates({"runs": np.array(finals)}, reps=reps)["runs"])
+    at_80 = [learning_speed(run["log_dir"], threshold=THRESHOLD) for run in runs]
+    at_60 = [learning_speed(run["log_dir"], threshold=0.6) for run in runs]
+    finals = np.array([speed["final_rolling_success"] for speed in at_80])
+    result = _steps_to(runs, at_80, reps)
+    result.update(at_60=_steps_to(runs, at_60, reps), runs=len(runs),
+                  final_rolling_success=interval_estimates({"runs": finals}, reps=reps)["runs"])
     return result
 
 
-def _steps_to(runs: list[dict[str, Any]], threshold: float, reps: int) -> dict[str, Any]:
-    """``steps`` (IQM [95 % CI] over runs of the first step at ``threshold`` rolling success, the
-    budget where never) and ``runs_reaching``."""
-    from sb3_pushgrasp.experiments.ablation import learning_speed
+def _steps_to(runs: list[dict[str, Any]], speeds: list[dict[str, Any]], reps: int) -> dict[str, Any]:
+    """``steps`` (IQM [95 % CI] over runs of the first step at the threshold of ``speeds``, each run's
+    ``learning_speed``; the budget where never) and ``runs_reaching``."""
     from sb3_pushgrasp.experiments.stats import interval_estimates
 
-    crossings = [learning_speed(run["log_dir"], threshold=threshold)["steps_to_threshold"] for run in runs]
+    crossings = [speed["steps_to_threshold"] for speed in speeds]
     steps = [_budget(run["log_dir"]) if step is None else step for run, step in zip(runs, crossings, strict=True)]
     return {"steps": interval_estimates({"runs": np.array(steps, dtype=float)}, reps=reps)["runs"],
             "runs_reaching": sum(step is not None for step in crossings)}
