@@ -37,7 +37,9 @@ finish_stage() {  # lone cube, copies, report
 }
 stage() {
     case "$1" in
-        method) link_pilot; .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGraspGain-v0 --seeds 0 1 2 ;;
+        # seed 2 first: runs start in the order given, so its training shares the machine with the
+        # evaluation of the linked seeds instead of waiting for both
+        method) link_pilot; .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGraspGain-v0 --seeds 2 0 1 ;;
         paper) .venv/bin/sb3-pushgrasp sweep $COMMON --methods $PAPER --seeds 0 1 2 ;;
         more) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 GraspOnly-v0 --seeds 3 4 ;;
         report) ;;
