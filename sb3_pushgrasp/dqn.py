@@ -14,7 +14,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
 
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer, sample_newest_first
-from sb3_pushgrasp.exploration import explore_at_objects
+from sb3_pushgrasp.exploration import explore_at_objects, heightmap_resolution
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 from sb3_pushgrasp.surprise import surprising_slot
@@ -106,12 +106,10 @@ class PushGraspDQN(DQN):
         self._drawn_batch: tuple[int, np.ndarray, np.ndarray] | None = None  # (for step, slots, envs)
         self._prefetched: set[int] = set()  # frames whose cached value the next train step first uses
         self.exploration = exploration
-        self.double_q = double_q
-        self.loss = loss
+        self.double_q, self.loss = double_q, loss
         self.grasp_symmetry = grasp_symmetry
         self.train_on_newest = train_on_newest
-        self.target_values_computed = 0  # next-state values computed, and taken from the cache
-        self.target_values_reused = 0
+        self.target_values_computed = self.target_values_reused = 0  # next-state values computed, taken from the cache
         self.target_values_prefetched = 0  # of the computed ones, those computed while the env stepped
         self._next_values: dict[int, torch.Tensor] = {}  # frame id -> max Q(s'; theta-), for one target network
         self._next_value_version: tuple[int, ...] | None = None
@@ -345,8 +343,10 @@ class PushGraspDQN(DQN):
         if self.exploration in ("object", "beside"):
             actions = self._greedy(obs_tensor) if not explore.all() else np.zeros(batch, dtype=np.int64)
             heights = np.asarray(observation["height"]).reshape(batch, codec.height, codec.width)
+            beside = self.exploration == "beside"
+            resolution = heightmap_resolution(self.env) if beside and explore.any() else None
             for b in np.nonzero(explore)[0]:
-                actions[b] = explore_at_objects(heights[b], codec, self._explored_primitive, self.exploration == "beside")
+                actions[b] = explore_at_objects(heights[b], codec, self._explored_primitive, beside, resolution)
             return actions
         with torch.no_grad():
             q = net(obs_tensor).view(batch, net.num_primitives, per_primitive).cpu().numpy()

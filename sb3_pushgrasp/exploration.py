@@ -15,11 +15,12 @@ from collections.abc import Callable
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt
+from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_pushgrasp.actions import ActionCodec
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, HeightmapGrid
 
-__all__ = ["BESIDE", "explore_at_objects", "push_beside"]
+__all__ = ["BESIDE", "explore_at_objects", "heightmap_resolution", "push_beside"]
 
 BESIDE = (0.016, 0.032)  # metres from the nearest object where a "beside" push starts
 
@@ -44,13 +45,22 @@ def push_beside(height: np.ndarray, num_rotations: int, resolution: float | None
     return int(rotation), int(row) * size + int(col)
 
 
+def heightmap_resolution(env: VecEnv | None) -> float | None:
+    """Metres per height-map pixel of the first env of ``env`` (its ``heightmap_resolution``, as
+    :class:`~sb3_pushgrasp.envs.PushGraspEnv` has it), None where there is none."""
+    if env is None or not env.has_attr("heightmap_resolution"):
+        return None
+    return float(env.get_attr("heightmap_resolution", [0])[0])
+
+
 def explore_at_objects(height: np.ndarray, codec: ActionCodec, draw_primitive: Callable[[], int],
-                       beside: bool = False) -> int:
-    """One exploring flat action for a height map ``(S, S)`` (the ``"object"`` rule, or ``"beside"``)."""
+                       beside: bool = False, resolution: float | None = None) -> int:
+    """One exploring flat action for a height map ``(S, S)`` (the ``"object"`` rule, or ``"beside"``
+    with ``resolution`` metres per pixel, as :func:`push_beside`)."""
     flat = height.reshape(-1)
     if beside:
         primitive = draw_primitive()
-        push = push_beside(height, codec.num_rotations) if codec.primitives[primitive] == "push" else None
+        push = push_beside(height, codec.num_rotations, resolution) if codec.primitives[primitive] == "push" else None
         if push is not None:
             return int(codec.join(primitive, *push))
     occupied = np.nonzero(flat > OCCUPIED_HEIGHT)[0]

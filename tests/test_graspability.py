@@ -161,3 +161,26 @@ def test_beside_exploration_pushes_from_the_table_and_grasps_on_objects():
     on_object = heights.reshape(40, -1)[np.arange(40), pixels] > 0.01
     assert on_object[primitives == 1].all() and not on_object[primitives == 0].any()
     assert 0 < (primitives == 0).sum() < 40
+
+
+def test_beside_exploration_measures_its_ring_with_the_envs_own_resolution():
+    from fake_env import BlockGraspEnv
+    from stable_baselines3.common.logger import configure
+
+    from sb3_pushgrasp import PushGraspDQN
+
+    env = BlockGraspEnv(32, 4, block=6)
+    env.heightmap_resolution = 0.004  # 4 mm pixels: the ring is 4-8 pixels (the default 14 mm: 1.1-2.3)
+    model = PushGraspDQN("PushGraspPolicy", env, exploration="beside", seed=0, learning_starts=60, buffer_size=60,
+                         policy_kwargs=dict(num_rotations=4, backbone="small"))
+    model.set_logger(configure(None, []))
+    model.learn(60)
+    buffer = model.replay_buffer
+    primitives, _, pixels = model.codec.split(buffer.actions[:60, 0, 0].astype(np.int64))
+    distances = []
+    for k in np.nonzero(primitives == 0)[0]:
+        occupied = buffer.frames(buffer.obs_ids[k:k + 1, 0])["height"][0, 0].numpy() > 0.01
+        row, col = divmod(int(pixels[k]), 32)
+        distances.append(np.hypot(*(np.argwhere(occupied) - [row, col]).T).min())
+    assert distances and 4 <= min(distances) and max(distances) <= 8  # the env's pixels sized the ring
+    env.close()

@@ -288,6 +288,11 @@ class PushGraspEnv(gym.Env):
         return copy.deepcopy(self._episode_start_state)
 
     @property
+    def heightmap_resolution(self) -> float:
+        """Metres per height-map pixel (the workspace's width / S)."""
+        return self.world.grid.resolution
+
+    @property
     def heightmap(self) -> Heightmap | None:
         """The latest fused heightmap (HWC colour, metres), or None before ``reset``."""
         return self._heightmap
