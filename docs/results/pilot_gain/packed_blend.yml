@@ -1,4 +1,4 @@
-# Pilot design F of issue 28: PushGraspGain-v0 at the fast profile (design A, object.yml)
+# Pilot design F of issue 28: PushGraspGain-v0 at the fast profile (design C, beside.yml: the design the pilot chose)
 # trained on a blend of scenes: per episode random 3 times in 4, packed once.
 PushGraspGain-v0:
   n_timesteps: 3000
@@ -25,4 +25,4 @@ PushGraspGain-v0:
   exploration_fraction: 0.5
   exploration_initial_eps: 0.65
   exploration_final_eps: 0.1
-  exploration: object
+  exploration: beside

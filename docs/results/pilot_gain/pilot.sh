@@ -5,9 +5,9 @@
 # run's small files (actions.csv, monitor.csv, run.json, its log) are copied next to this script,
 # to be committed; the checkpoints stay in runs/.
 #   A: object.yml (the fast profile, gamma 0.5, exploration "object"; the zoo config before the pilot chose C)
-#   B: symmetry.yml (A + grasp_symmetry)        C: beside.yml (A with exploration "beside")
-#   D: surprise.yml (A + surprise_replay)       E: grasp_first.yml (A + grasp_first 500)
-#   F: packed_blend.yml (A on scenes "random:3,packed:1")
+#   C: beside.yml (A with exploration "beside"; chosen, the zoo config's)
+#   on C, each one training aid: B: symmetry.yml (+ grasp_symmetry)  D: surprise.yml (+ surprise_replay)
+#   E: grasp_first.yml (+ grasp_first 500)  F: packed_blend.yml (on scenes "random:3,packed:1")
 # Run from the repository root: nohup docs/results/pilot_gain/pilot.sh [DESIGN ...] > runs/pilot_gain.log 2>&1 &
 # (default designs: A C; seeds 0 1, or SEEDS="0" for one of them)
 set -uo pipefail

@@ -1,4 +1,4 @@
-# Pilot design B of issue 28: PushGraspGain-v0 at the fast profile (design A, object.yml)
+# Pilot design B of issue 28: PushGraspGain-v0 at the fast profile (design C, beside.yml: the design the pilot chose)
 # with VPG's opposite-rotation grasp label (PushGraspDQN grasp_symmetry).
 PushGraspGain-v0:
   n_timesteps: 3000
@@ -24,5 +24,5 @@ PushGraspGain-v0:
   exploration_fraction: 0.5
   exploration_initial_eps: 0.65
   exploration_final_eps: 0.1
-  exploration: object
+  exploration: beside
   grasp_symmetry: true
