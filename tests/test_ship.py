@@ -33,10 +33,10 @@ def write_training_log(run_dir, successes: int, attempts: int = 200) -> None:
 
 @pytest.fixture(scope="module")
 def two_runs(tmp_path_factory):
-    """Two real tiny PushGrasp-v0 runs (seeds 0 and 1) and one GraspOnly-v0 run."""
+    """Two real tiny PushGraspGain-v0 runs (seeds 0 and 1, the method the package ships) and one GraspOnly-v0 run."""
     root = tmp_path_factory.mktemp("ship")
     config = tiny_config(root, n_timesteps=4)
-    for env_id, seed in (("PushGrasp-v0", 0), ("PushGrasp-v0", 1), ("GraspOnly-v0", 0)):
+    for env_id, seed in (("PushGraspGain-v0", 0), ("PushGraspGain-v0", 1), ("GraspOnly-v0", 0)):
         assert main(["train", "--env", env_id, "--config", config, "--seed", str(seed),
                      "--log-dir", str(root / env_id / f"seed_{seed}")]) == 0
     return root
@@ -44,7 +44,7 @@ def two_runs(tmp_path_factory):
 
 @pytest.mark.xdist_group("two_runs")  # one worker trains the module's runs once
 def test_ship_copies_the_run_with_the_best_training_success(two_runs, tmp_path, capsys):
-    seeds = [two_runs / "PushGrasp-v0" / "seed_0", two_runs / "PushGrasp-v0" / "seed_1"]
+    seeds = [two_runs / "PushGraspGain-v0" / "seed_0", two_runs / "PushGraspGain-v0" / "seed_1"]
     output = tmp_path / "models" / "shipped.zip"
     for better in (1, 0):
         write_training_log(seeds[better], successes=120)
@@ -55,18 +55,18 @@ def test_ship_copies_the_run_with_the_best_training_success(two_runs, tmp_path, 
         os.umask(umask)
         assert output.stat().st_mode & 0o777 == 0o666 & ~umask  # as any new file, not mkstemp's 0600
         run = json.loads((output.parent / "run.json").read_text())
-        assert run["seed"] == better and run["env_id"] == "PushGrasp-v0"
+        assert run["seed"] == better and run["env_id"] == "PushGraspGain-v0"
         assert [c["final_rolling_success"] for c in run["selected_by"]["candidates"]] == [0.6, 0.4]
         assert run["made_by"].startswith("sb3-pushgrasp ship ")
         assert f"| {seeds[better]} | {better} | 60.0% |" in capsys.readouterr().out
     # The shipped copy carries its settings: evaluate reads them from the run.json beside it.
     env_id, kwargs = env_settings(str(output), None, None)
-    assert env_id == "PushGrasp-v0" and kwargs["heightmap_size"] == 32
+    assert env_id == "PushGraspGain-v0" and kwargs["heightmap_size"] == 32
 
 
 @pytest.mark.xdist_group("two_runs")
 def test_a_tie_goes_to_the_earlier_first_step_at_80_percent(two_runs):
-    seeds = [two_runs / "PushGrasp-v0" / "seed_0", two_runs / "PushGrasp-v0" / "seed_1"]
+    seeds = [two_runs / "PushGraspGain-v0" / "seed_0", two_runs / "PushGraspGain-v0" / "seed_1"]
     write_training_log(seeds[0], successes=200, attempts=200)  # 100 % from its first full window (step 200)
     write_training_log(seeds[1], successes=200, attempts=300)  # ends at 100 % too, but...
     with open(seeds[1] / "actions.csv", newline="") as handle:
@@ -86,14 +86,14 @@ def test_a_tie_goes_to_the_earlier_first_step_at_80_percent(two_runs):
 @pytest.mark.xdist_group("two_runs")
 def test_ship_refuses_other_methods_and_unfinished_runs(two_runs, tmp_path, capsys):
     output = tmp_path / "shipped.zip"
-    mixed = [str(two_runs / "PushGrasp-v0" / "seed_0"), str(two_runs / "GraspOnly-v0" / "seed_0")]
-    with pytest.raises(ValueError, match=r"trained 'GraspOnly-v0', not 'PushGrasp-v0'"):
+    mixed = [str(two_runs / "PushGraspGain-v0" / "seed_0"), str(two_runs / "GraspOnly-v0" / "seed_0")]
+    with pytest.raises(ValueError, match=r"trained 'GraspOnly-v0', not 'PushGraspGain-v0'"):
         choose_run(mixed)
     unfinished = tmp_path / "unfinished"
-    shutil.copytree(two_runs / "PushGrasp-v0" / "seed_0", unfinished)
+    shutil.copytree(two_runs / "PushGraspGain-v0" / "seed_0", unfinished)
     (unfinished / "model.zip").unlink()
     assert main(["ship", str(unfinished), "--output", str(output)]) == 2
     assert f"error: {unfinished} holds no model.zip" in capsys.readouterr().err
-    assert main(["ship", str(two_runs / "PushGrasp-v0" / "seed_0"), "--output", str(tmp_path / "model.bin")]) == 2
+    assert main(["ship", str(two_runs / "PushGraspGain-v0" / "seed_0"), "--output", str(tmp_path / "model.bin")]) == 2
     assert "model.bin' must be a .zip path" in capsys.readouterr().err
     assert not output.exists() and not (tmp_path / "run.json").exists()

@@ -165,7 +165,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     ship = command("ship", "make the best finished run (by training-time grasp success) the package's model")
     ship.add_argument("run_dirs", nargs="+", help="finished run folders (model.zip, run.json, actions.csv)")
-    ship.add_argument("--env-id", default="PushGrasp-v0", help="every run must have trained this env (default: PushGrasp-v0)")
+    ship.add_argument("--env-id", default=METHOD_ENV_ID,
+                      help=f"every run must have trained this env (default: {METHOD_ENV_ID}, the project's method)")
     ship.add_argument("--output", help="model .zip to write, run.json beside it (default: the package's shipped model)")
     ship.set_defaults(handler=handlers.ship_command)
 

@@ -18,6 +18,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
+
 __all__ = ["SELECTION_RULE", "choose_run", "format_candidates", "ship"]
 
 SELECTION_RULE = ("highest final rolling grasp success in training (last 200 grasp attempts), "
@@ -54,7 +56,7 @@ def _rank_key(candidate: dict[str, Any]) -> tuple[float, float, int]:
             int(candidate["seed"] or 0))
 
 
-def choose_run(run_dirs: list[str], env_id: str = "PushGrasp-v0") -> tuple[dict[str, Any], list[dict[str, Any]]]:
+def choose_run(run_dirs: list[str], env_id: str = METHOD_ENV_ID) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """``(chosen, candidates best first)`` among finished runs of ``env_id`` that share one profile.
 
     Each candidate: ``run_dir``, ``env_id``, ``profile``, ``seed``, ``run`` (its run.json),
@@ -91,7 +93,7 @@ def _replacing(destination: Path) -> Iterator[str]:
             os.remove(temporary)
 
 
-def ship(run_dirs: list[str], destination: str | None = None, env_id: str = "PushGrasp-v0",
+def ship(run_dirs: list[str], destination: str | None = None, env_id: str = METHOD_ENV_ID,
          made_by: str | None = None) -> dict[str, Any]:
     """Copy the chosen run's ``model.zip`` to ``destination`` (default: the shipped model's path)
     and its ``run.json`` beside it with ``selected_by`` and ``made_by`` (default: the equivalent
