@@ -1,32 +1,40 @@
-"""The shipped fast-profile model loads and grasps an isolated cube in the real env."""
+"""The shipped fast-profile model (the project's method) loads and grasps a lone cube in the real env."""
 
 from __future__ import annotations
 
+import pytest
+
+from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
 from sb3_pushgrasp.experiments.evaluate import env_settings, load_model
+from sb3_pushgrasp.experiments.failure_memory import GreedyActor
 from sb3_pushgrasp.experiments.shipped import shipped_model
 from sb3_pushgrasp.experiments.train import make_env
 
 
-def test_shipped_model_grasps_an_isolated_cube(tmp_path):
+LONE_CUBES = ("0.55 0.06 0 30", "0.40 -0.12 0 0", "0.62 0.15 0 75")  # x y z (m) yaw (degrees): three places
+
+
+@pytest.mark.parametrize("placement", LONE_CUBES)
+def test_shipped_model_grasps_a_lone_cube_within_two_actions(tmp_path, placement):
+    """Issue 28's lone-cube target for the shipped model, at places and angles of our choosing."""
     scene = tmp_path / "cube.txt"
-    scene.write_text("cube 0.55 0.06 0 30\n")
+    scene.write_text(f"cube {placement}\n")
     path = shipped_model()
     env_id, kwargs = env_settings(path, None, str(scene))
-    assert env_id == "PushGrasp-v0" and kwargs["heightmap_size"] == 112
+    assert env_id == METHOD_ENV_ID and kwargs["heightmap_size"] == 112
     env = make_env(env_id, kwargs)
-    model = load_model(path, env)
+    actor = GreedyActor(load_model(path, env), env)  # as every evaluation acts
     obs, info = env.reset(seed=0)
+    actor.reset()
     assert info["num_objects"] == 1
-    first_grasp = None
-    for _ in range(3):
-        action, _ = model.predict(obs, deterministic=True)
-        obs, _, terminated, _, info = env.step(int(action))
-        if info["primitive"] == "grasp":
-            first_grasp = info
+    outcomes = []
+    for _ in range(2):
+        obs, _, terminated, truncated, info = env.step(actor(obs))
+        outcomes.append((info["primitive"], info["grasp_success"], info["grasped_shape"]))
+        if terminated or truncated:
             break
     env.close()
-    assert first_grasp is not None, "no grasp within three actions"
-    assert first_grasp["grasp_success"] is True and first_grasp["grasped_shape"] == "cube" and terminated
+    assert outcomes[-1] == ("grasp", True, "cube") and terminated, f"two actions on a lone cube at {placement}: {outcomes}"
 
 
 def test_evaluate_and_visualize_default_to_the_shipped_model(tmp_path):
@@ -43,8 +51,8 @@ def test_evaluate_and_visualize_default_to_the_shipped_model(tmp_path):
 
 
 def test_shipped_model_is_the_best_of_three_seeds_by_training_success():
-    """Issue 12: the shipped model is the best PushGrasp-v0 run of at least three seeds, chosen by
-    `sb3-pushgrasp ship` from the training logs alone."""
+    """Issues 12 and 28: the shipped model is the best run of the project's method of at least
+    three seeds, chosen by `sb3-pushgrasp ship` from the training logs alone."""
     import json
 
     from sb3_pushgrasp.experiments.ship import SELECTION_RULE
@@ -53,7 +61,7 @@ def test_shipped_model_is_the_best_of_three_seeds_by_training_success():
     run = json.loads((SHIPPED_MODEL.parent / "run.json").read_text(encoding="utf-8"))
     selection = run["selected_by"]
     candidates = selection["candidates"]
-    assert run["env_id"] == "PushGrasp-v0" and selection["rule"] == SELECTION_RULE
+    assert run["env_id"] == METHOD_ENV_ID and selection["rule"] == SELECTION_RULE
     assert len({c["seed"] for c in candidates}) >= 3 and candidates[0]["seed"] == run["seed"]
     finals = [c["final_rolling_success"] for c in candidates]
     assert finals == sorted(finals, reverse=True)
