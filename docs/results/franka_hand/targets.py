@@ -5,7 +5,8 @@
 Reads ``<env id>/seed_<s>/evaluation_<family>.json`` (as collect.py copies them): for the project's
 method, IQM [95 % CI] over seeds on the random and challenging families against the targets, the
 challenging completion against grasp only's (IQM difference), the lone cube per seed (grasped
-within 2 actions in every episode), and with ``--shipped`` the same numbers for that one seed.
+within 2 actions in every episode), with ``--shipped`` the same numbers for that one seed, then a
+row per seed and family.
 """
 
 from __future__ import annotations
@@ -82,6 +83,21 @@ def target_lines(folder: Path, seeds: list[int] | None, label: str) -> list[str]
     return lines
 
 
+FAMILIES = ("random", "covering", "gathering", "challenging", "lone_cube")
+
+
+def per_seed_lines(folder: Path) -> list[str]:
+    """A row per seed and family of the project's method: the evaluation's own means."""
+    lines = ["| seed | family (episodes) | grasp success | completion | action efficiency | pushes per episode "
+             "| objects lost per episode |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for family in FAMILIES:
+        for seed, e in sorted(evaluations(folder, METHOD, family).items()):
+            lines.append(f"| {seed} | {family} ({e['episodes']}) | {100 * e['grasp_success']:.1f} % | "
+                         f"{100 * e['completion']:.1f} % | {100 * e['action_efficiency']:.1f} % | "
+                         f"{e['pushes_per_episode']:.2f} | {e['objects_out_per_episode']:.2f} |")
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folder", nargs="?", default=str(Path(__file__).resolve().parent))
@@ -92,6 +108,7 @@ def main() -> None:
              "", *target_lines(folder, None, "IQM over seeds")]
     if args.shipped is not None:
         lines += ["", *target_lines(folder, [args.shipped], f"shipped model (seed {args.shipped})")]
+    lines += ["", "Per seed and family:", "", *per_seed_lines(folder)]
     (folder / "targets.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
 
