@@ -38,6 +38,11 @@ def evaluations(folder: Path, env_id: str, family: str) -> dict[int, dict]:
     return found
 
 
+def method_runs(folder: Path, family: str, seeds: list[int] | None) -> dict[int, dict]:
+    """The project's method's evaluations of ``family``, of ``seeds`` only where given."""
+    return {seed: e for seed, e in evaluations(folder, METHOD, family).items() if seeds is None or seed in seeds}
+
+
 def iqm(values: list[float]) -> tuple[float, float, float]:
     return interval_estimates({"runs": np.asarray(values, dtype=np.float64)})["runs"]
 
@@ -56,14 +61,14 @@ def verdict(value: float, target: float) -> str:
 def target_lines(folder: Path, seeds: list[int] | None, label: str) -> list[str]:
     lines = [f"| {label}: family | metric | target | measured | verdict |", "| --- | --- | --- | --- | --- |"]
     for family, metric, target in TARGETS:
-        runs = {seed: e for seed, e in evaluations(folder, METHOD, family).items() if seeds is None or seed in seeds}
+        runs = method_runs(folder, family, seeds)
         if not runs:
             lines.append(f"| {family} | {metric} | ≥ {100 * target:.0f} % | not evaluated | — |")
             continue
         estimate = iqm([e[metric] for e in runs.values()])
         lines.append(f"| {family} ({len(runs)} seed(s)) | {metric} | ≥ {100 * target:.0f} % | "
                      f"{format_interval(estimate)} | {verdict(estimate[0], target)} |")
-    method = {s: e for s, e in evaluations(folder, METHOD, "challenging").items() if seeds is None or s in seeds}
+    method = method_runs(folder, "challenging", seeds)
     baseline = evaluations(folder, BASELINE, "challenging")
     if method and baseline:
         ours, theirs = iqm([e["completion"] for e in method.values()]), iqm([e["completion"] for e in baseline.values()])
@@ -74,12 +79,11 @@ def target_lines(folder: Path, seeds: list[int] | None, label: str) -> list[str]
     else:
         lines.append(f"| challenging | completion above {BASELINE} | ≥ {100 * MARGIN:.0f} points | "
                      f"{BASELINE} not evaluated | — |")
-    for seed, evaluation in sorted(evaluations(folder, METHOD, "lone_cube").items()):
-        if seeds is None or seed in seeds:
-            ok, worst = lone_cube_ok(evaluation)
-            lines.append(f"| lone cube (seed {seed}, {evaluation['episodes']} episodes) | grasped within "
-                         f"{LONE_CUBE_ACTIONS} actions | every episode | at most {worst} action(s) | "
-                         f"{'met' if ok else 'missed'} |")
+    for seed, evaluation in sorted(method_runs(folder, "lone_cube", seeds).items()):
+        ok, worst = lone_cube_ok(evaluation)
+        lines.append(f"| lone cube (seed {seed}, {evaluation['episodes']} episodes) | grasped within "
+                     f"{LONE_CUBE_ACTIONS} actions | every episode | at most {worst} action(s) | "
+                     f"{'met' if ok else 'missed'} |")
     return lines
 
 

@@ -12,7 +12,7 @@ designs=("$@")
 for design in "${designs[@]}"; do
     for model in runs/pilot_gain/"$design"/seed_*/model.zip; do
         [ -f "$model" ] || continue
-        run=$(dirname "$model") kept="$HERE/$design/$(basename "$(dirname "$model")")"
+        run=$(dirname "$model") kept="$HERE/$design/$(basename "$run")"
         if [ ! "$run/validation_packed.json" -nt "$model" ]; then
             OMP_NUM_THREADS=1 nice -n 5 .venv/bin/sb3-pushgrasp evaluate --model "$model" --scenario packed --episodes 20 \
                 --seed 500000 --output "$run/validation_packed.json" > "$run/validation_packed.log" 2>&1 || { echo "$run failed"; continue; }
