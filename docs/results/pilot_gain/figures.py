@@ -12,8 +12,9 @@ from sb3_pushgrasp.experiments.actions_table import format_action_blocks, format
 from sb3_pushgrasp.experiments.plot import plot_runs
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DESIGNS = {"A": "A: exploration object", "B": "B: + grasp symmetry", "C": "C: exploration beside",
-           "D": "D: + surprise replay", "E": "E: grasp first 500", "F": "F: random:3,packed:1"}
+DESIGNS = {"A": "A: exploration object", "B": "B: C + grasp symmetry", "C": "C: exploration beside",
+           "D": "D: C + surprise replay", "E": "E: C + grasp first 500",
+           "F": "F: C + packed scenes (random:3,packed:1)"}
 
 
 def main(runs: str) -> None:
