@@ -15,11 +15,8 @@ import argparse
 import math
 
 import numpy as np
-from frames import save_frame_rows
+from frames import grasp_side_frames, save_frame_rows
 
-from sb3_pushgrasp.sim.cameras import CameraConfig, capture
-from sb3_pushgrasp.sim.panda import FINGER_JOINTS
-from sb3_pushgrasp.sim.primitives import grasp
 from sb3_pushgrasp.sim.scenes import SceneSpec
 from sb3_pushgrasp.sim.tabletop import Tabletop
 
@@ -28,24 +25,10 @@ CUBE, GAP = 0.04, 0.001
 
 
 def record(world: Tabletop, x: float, y: float, z: float) -> list[tuple[np.ndarray, str]]:
-    """Grasp at (x, y, z) with the fingers closing along world y; side frames after every 4 steps."""
-    side = CameraConfig(position=(x - 0.30, y, 0.07), target=(x, y, 0.045), fov_deg=22.0, image_size=(320, 240),
-                        name="side")
-    robot, frames = world.robot, []
-    deepest = [0.0]
-
-    def watch() -> None:
-        for finger in FINGER_JOINTS:
-            deepest[0] = max(deepest[0], robot._finger_touch(finger)[2])
-        label = (f"step {len(frames) * 4 + 4}\nopening {robot.finger_opening() * 1e3:.1f} mm\n"
-                 f"penetration {deepest[0] * 1e3:.2f} mm")
-        frames.append((capture(world.sim, side).rgb, label))
-
-    with world.sim.watching(watch, every=4):
-        result = grasp(robot, x, y, z, math.pi / 2, contact=world.contact)
+    """Grasp at (x, y, z) with the fingers closing along world y; :data:`FRAMES` side frames."""
+    frames, result = grasp_side_frames(world, x, y, z, math.pi / 2, FRAMES)
     print(f"{result.reason or 'held ' + str(result.object_name)}: {result.steps} physics steps, grip {result.grip}")
-    picks = np.linspace(0, len(frames) - 1, FRAMES).round().astype(int)
-    return [frames[k] for k in picks]
+    return frames
 
 
 def main() -> None:

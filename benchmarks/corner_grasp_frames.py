@@ -17,10 +17,8 @@ import argparse
 import math
 
 import numpy as np
-from PIL import Image, ImageDraw
+from frames import grasp_side_frames, save_frame_rows
 
-from sb3_pushgrasp.sim.cameras import CameraConfig, capture
-from sb3_pushgrasp.sim.panda import FINGER_JOINTS
 from sb3_pushgrasp.sim.primitives import grasp
 from sb3_pushgrasp.sim.scenes import SceneSpec
 from sb3_pushgrasp.sim.tabletop import Tabletop
@@ -28,7 +26,8 @@ from sb3_pushgrasp.sim.tabletop import Tabletop
 PITCH = 0.0405  # metres between neighbouring cube centres: 4 cm cubes, 0.5 mm gaps
 CENTRE = (0.5, 0.0)
 CORNER = (CENTRE[0] + PITCH, CENTRE[1] + PITCH)
-FRAMES, COLUMNS, TILE = 8, 4, (320, 240)
+GRASP_HEIGHT = 0.02  # metres: the target between the fingertips, half-way up the cubes
+FRAMES = 8
 
 
 def build_block(world: Tabletop) -> None:
@@ -42,45 +41,18 @@ def build_block(world: Tabletop) -> None:
 
 def grasp_corner(world: Tabletop, degrees: float, frames: list | None = None) -> str:
     """Grasp the corner cube with the fingers closing along ``degrees``; a line saying what happened.
-    With ``frames``, appends a side view and its label every 4 physics steps."""
-    angle, (x, y) = math.radians(degrees), CORNER
-    view = np.array([-math.sin(angle), math.cos(angle)])  # along the pads' faces
-    side = CameraConfig(position=(x - 0.30 * view[0], y - 0.30 * view[1], 0.08), target=(x, y, 0.04), fov_deg=24.0,
-                        image_size=TILE, name="side")
-    robot, deepest = world.robot, [0.0]
-
-    def watch() -> None:
-        for finger in FINGER_JOINTS:
-            deepest[0] = max(deepest[0], robot._finger_touch(finger)[2])
-        frames.append((capture(world.sim, side).rgb, f"step {len(frames) * 4 + 4}  opening "
-                       f"{robot.finger_opening() * 1e3:.1f} mm  penetration {deepest[0] * 1e3:.2f} mm"))
-
+    With ``frames``, extends it with :data:`FRAMES` side views of the grasp."""
+    x, y = CORNER
     before = {name: world.sim.pose(name)[0][:2].copy() for name in world.object_names}
     if frames is None:
-        result = grasp(robot, x, y, 0.02, angle, contact=world.contact)
+        result = grasp(world.robot, x, y, GRASP_HEIGHT, math.radians(degrees), contact=world.contact)
     else:
-        with world.sim.watching(watch, every=4):
-            result = grasp(robot, x, y, 0.02, angle, contact=world.contact)
+        views, result = grasp_side_frames(world, x, y, GRASP_HEIGHT, math.radians(degrees), FRAMES, flip=True)  # from outside
+        frames.extend(views)
     moved = [float(np.linalg.norm(world.sim.pose(name)[0][:2] - xy)) * 1e3 for name, xy in before.items()
              if name in world.object_names]
     outcome = f"held {result.object_name}" if result.success else f"not held ({result.reason})"
     return f"{degrees:5.1f} deg: {outcome}; neighbours moved {min(moved):.1f}-{max(moved):.1f} mm"
-
-
-def tile(frames: list, path: str) -> None:
-    """``FRAMES`` evenly spaced frames, ``COLUMNS`` a row, each labelled under it, to the PNG ``path``."""
-    picks = np.linspace(0, len(frames) - 1, FRAMES).round().astype(int)
-    width, height = TILE[0], TILE[1] + 20
-    canvas = Image.new("RGB", (width * COLUMNS, height * (FRAMES // COLUMNS) + 24), "white")
-    draw = ImageDraw.Draw(canvas)
-    draw.text((6, 6), "Corner cube of the 3 x 3 block (0.5 mm gaps), fingers closing at 135 deg, seen along the "
-              "pads; 4 physics steps = 1/60 s", fill="black")
-    for slot, index in enumerate(picks):
-        image, label = frames[index]
-        left, top = (slot % COLUMNS) * width, 24 + (slot // COLUMNS) * height
-        canvas.paste(Image.fromarray(np.asarray(image)[..., :3].astype(np.uint8)), (left, top))
-        draw.text((left + 6, top + TILE[1] + 4), label, fill="black")
-    canvas.save(path)
 
 
 def main() -> None:
@@ -94,8 +66,11 @@ def main() -> None:
             print(grasp_corner(world, degrees))
         build_block(world)
         print(grasp_corner(world, 135.0, frames))
-    tile(frames, args.out)
-    print(f"wrote {args.out}")
+    half = FRAMES // 2
+    rows = [("fingers closing at 135 deg: the descent, outside the block", frames[:half]),
+            ("the close onto the cube's outer edges, then the lift", frames[half:])]
+    save_frame_rows(rows, args.out, "Corner cube of the 3 x 3 block (0.5 mm gaps), seen along the pads; "
+                    "4 physics steps = 1/60 s", (2.6, 2.9))
 
 
 if __name__ == "__main__":
