@@ -6,6 +6,7 @@ import pytest
 
 from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
 from sb3_pushgrasp.experiments.evaluate import env_settings, load_model
+from sb3_pushgrasp.experiments.paths import same_file_path
 from sb3_pushgrasp.experiments.failure_memory import GreedyActor
 from sb3_pushgrasp.experiments.shipped import shipped_model
 from sb3_pushgrasp.experiments.train import make_env
@@ -45,7 +46,7 @@ def test_evaluate_and_visualize_default_to_the_shipped_model(tmp_path):
     from sb3_pushgrasp.cli import main
 
     assert main(["evaluate", "--episodes", "1", "--output", str(tmp_path / "e.json")]) == 0
-    assert json.loads((tmp_path / "e.json").read_text())["model"] == shipped_model()
+    assert same_file_path(json.loads((tmp_path / "e.json").read_text())["model"], shipped_model())
     assert main(["visualize", "--output", str(tmp_path / "q.png")]) == 0
     assert cv2.imread(str(tmp_path / "q.png")).shape[1] == round(4 * 4.6 * 90)  # colour, height, push Q, grasp Q
 

@@ -10,6 +10,7 @@ import yaml
 
 from sb3_pushgrasp.cli import main
 from sb3_pushgrasp.experiments.sweep import episodes_per_scene, finished_evaluation
+from sb3_pushgrasp.experiments.paths import portable_path, same_file_path
 from sb3_pushgrasp.sim.scenes import CHALLENGING, challenging_suite
 from toolkit_helpers import TINY_ENTRY, read_csv
 
@@ -72,8 +73,22 @@ def test_a_finished_evaluation_is_reused_only_for_the_same_model_seed_and_episod
     assert finished_evaluation(str(output), str(model), 0, 50)["grasp_success"] == 0.5
     assert finished_evaluation(str(output), str(model), 1, 50) is None  # another seed
     assert finished_evaluation(str(output), str(model), 0, 60) is None  # too few episodes
+    output.write_text(json.dumps({**summary, "failure_memory": True, "model": portable_path(str(model))}))
+    assert finished_evaluation(str(output), str(model), 0, 50)["grasp_success"] == 0.5  # as evaluate writes it now
+    output.write_text(json.dumps({**summary, "failure_memory": True, "model": str(tmp_path / "other.zip")}))
+    assert finished_evaluation(str(output), str(model), 0, 50) is None  # another model
     os.utime(model, (output.stat().st_mtime + 10,) * 2)  # the model was retrained after it
     assert finished_evaluation(str(output), str(model), 0, 50) is None
+
+
+def test_run_files_name_paths_below_the_working_directory_relative(tmp_path, monkeypatch):
+    inside = tmp_path / "runs" / "model.zip"
+    monkeypatch.chdir(tmp_path)
+    assert portable_path(str(inside)) == os.path.join("runs", "model.zip")
+    outside = tmp_path.parent / "model.zip"
+    assert portable_path(str(outside)) == str(outside)  # no relative path climbing out of the folder
+    assert same_file_path("runs/model.zip", str(inside)) and same_file_path(str(inside), "runs/model.zip")
+    assert not same_file_path(None, str(inside))
 
 
 def test_the_challenging_suite_gets_enough_episodes_in_all_not_per_file():

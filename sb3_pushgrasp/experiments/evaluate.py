@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from sb3_pushgrasp.callbacks.grasp_metrics import episode_scores
+from sb3_pushgrasp.experiments.paths import portable_path
 
 __all__ = ["EVAL_SEED_OFFSET", "EpisodeStats", "evaluate", "format_suite_table", "format_table", "load_model",
            "run_episodes", "summarize"]
@@ -217,7 +218,7 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
                                  memory=memory)
     finally:
         env.close()
-    result = {"model": os.path.abspath(model_path), "env_id": env_id, "env_kwargs": kwargs, "seed": seed,
+    result = {"model": portable_path(model_path), "env_id": env_id, "env_kwargs": kwargs, "seed": seed,
               "scenario": scenario, "failure_memory": memory, **summarize(stats),
               "per_episode": [asdict(s) for s in stats]}
     if len(files) > 1:

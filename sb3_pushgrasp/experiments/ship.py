@@ -19,17 +19,12 @@ from pathlib import Path
 from typing import Any
 
 from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
+from sb3_pushgrasp.experiments.paths import portable_path
 
 __all__ = ["SELECTION_RULE", "choose_run", "format_candidates", "ship"]
 
 SELECTION_RULE = ("highest final rolling grasp success in training (last 200 grasp attempts), "
                   "then earlier first step at 80 %, then lower seed")
-
-
-def _shown(path: str) -> str:
-    """``path`` relative to the working directory where it lies inside it (no machine paths in run.json)."""
-    relative = os.path.relpath(os.path.abspath(path))
-    return path if relative.startswith("..") else relative
 
 
 def _candidate(run_dir: str) -> dict[str, Any]:
@@ -46,8 +41,8 @@ def _candidate(run_dir: str) -> dict[str, Any]:
     if not os.path.isfile(os.path.join(run_dir, "actions.csv")):
         raise ValueError(f"{run_dir} holds no actions.csv: the choice reads the training log")
     speed = learning_speed(run_dir)
-    return {"run_dir": _shown(run_dir), "env_id": run.get("env_id"), "profile": run.get("profile"), "seed": run.get("seed"),
-            "run": run, **speed}
+    return {"run_dir": portable_path(run_dir), "env_id": run.get("env_id"), "profile": run.get("profile"),
+            "seed": run.get("seed"), "run": run, **speed}
 
 
 def _rank_key(candidate: dict[str, Any]) -> tuple[float, float, int]:
@@ -112,7 +107,7 @@ def ship(run_dirs: list[str], destination: str | None = None, env_id: str = METH
         "candidates": [{"run_dir": c["run_dir"], "seed": c["seed"], "final_rolling_success": c["final_rolling_success"],
                         "steps_to_threshold": c["steps_to_threshold"]} for c in ranked],
     }
-    run["made_by"] = made_by or " ".join(["sb3-pushgrasp ship", *map(_shown, run_dirs), "--env-id", env_id])
+    run["made_by"] = made_by or " ".join(["sb3-pushgrasp ship", *map(portable_path, run_dirs), "--env-id", env_id])
     with _replacing(target) as temporary:
         shutil.copyfile(os.path.join(chosen["run_dir"], "model.zip"), temporary)
     with _replacing(target.parent / "run.json") as temporary:

@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from sb3_pushgrasp.experiments.paths import same_file_path
+
 __all__ = ["RunSpec", "episodes_per_scene", "finished_evaluation", "format_sweep", "report", "run_one", "sweep"]
 
 METRICS = ("grasp_success", "completion", "action_efficiency")
@@ -107,7 +109,7 @@ def finished_evaluation(output: str, model_path: str, seed: int, episodes: int) 
         return None
     per_scene = [summary.get("episodes", 0)] if "per_file" not in summary else \
         [entry.get("episodes", 0) for entry in summary["per_file"].values()]
-    same_model = summary.get("model") == os.path.abspath(model_path) and summary.get("seed") == seed
+    same_model = same_file_path(summary.get("model"), model_path) and summary.get("seed") == seed
     same_protocol = summary.get("failure_memory") is True  # evaluations before the memory (docs/design.md §9) are redone
     return summary if same_model and same_protocol and min(per_scene, default=0) >= episodes else None
 

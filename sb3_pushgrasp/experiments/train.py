@@ -34,6 +34,7 @@ from sb3_pushgrasp.experiments.checkpoint_files import (
 from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
 from sb3_pushgrasp.experiments.checkpoints import RunCheckpoints, TrainingStopped, restore_run
 from sb3_pushgrasp.experiments.config import TrainConfig, default_config_path, import_callback, load_config
+from sb3_pushgrasp.experiments.paths import portable_path
 
 __all__ = ["TrainResult", "latest_checkpoint", "make_env", "prune_replay_buffers", "resolve_profile", "train"]
 
@@ -276,7 +277,7 @@ def _stop_on_ctrl_c(checkpoints: RunCheckpoints) -> Iterator[None]:
 def _write_run_file(log_dir: str, config: TrainConfig, profile: str, path: str, seed: int, total: int) -> None:
     """``run.json``: the run's settings and the code that trained it (``code``: the commit it
     started at; ``resumed_with``: the commits of resumes under other code)."""
-    record = {"env_id": config.env_id, "profile": profile, "config": _portable_path(path), "seed": seed,
+    record = {"env_id": config.env_id, "profile": profile, "config": portable_path(path), "seed": seed,
               "timesteps": total, **{k: v for k, v in asdict(config).items() if k != "env_id"}}
     run_file, earlier, now = os.path.join(log_dir, "run.json"), None, code_version()
     if os.path.exists(run_file):  # a resume: keep where the run began
@@ -309,13 +310,6 @@ def code_version() -> dict[str, Any]:
     if commit.returncode != 0:
         return {"version": __version__}
     return {"commit": commit.stdout.strip(), "dirty": bool(status.stdout.strip()), "version": __version__}
-
-
-def _portable_path(path: str) -> str:
-    """``path`` relative to the working directory when it lies below it (so run files name no machine paths)."""
-    absolute = os.path.abspath(path)
-    relative = os.path.relpath(absolute)
-    return absolute if relative.startswith(os.pardir) else relative
 
 
 def read_run_file(model_path: str) -> dict[str, Any] | None:

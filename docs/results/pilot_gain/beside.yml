@@ -11,7 +11,7 @@ PushGraspGain-v0:
     num_rotations: 16
     backbone: small
     input_zoom: 2
-    precision: auto
+    precision: fp32  # pinned: what "auto" gave the pilot's first runs (a CPU without native bf16); same training on any CPU
     rotation_chunk: 16
   learning_rate: 1.0e-4
   gamma: 0.5
