@@ -1,15 +1,15 @@
 #!/bin/bash
 # Issues 28 and 29 on the Franka Hand with the finger speed cap (2026-12-18): the project's method
 # (PushGraspGain-v0) and the paper's four methods trained the same way (the fast profile of
-# zoo_configs/pushgrasp_dqn_fast.yml, 3000 actions, random 10-object scenes), each evaluated on
-# random, covering and gathering scenes (50 episodes each), the challenging suite (60) and the
-# lone cube. Runs go to runs/franka_hand/<env id>/seed_<s>; their small files are copied next to
+# zoo_configs/pushgrasp_dqn_fast.yml pinned to fp32: fast_fp32.yml beside this script; 3000 actions,
+# random 10-object scenes), each evaluated on random, covering and gathering scenes (50 episodes
+# each), the challenging suite (60) and the lone cube. Runs go to runs/franka_hand/<env id>/seed_<s>; their small files are copied next to
 # this script after every stage (collect.py), with the report (sweep.md). Restartable: finished
 # runs and evaluations are reused, checkpointed runs resumed. From the repository root:
 #   PILOT_DESIGN=C nohup nice -n 5 docs/results/franka_hand/grid.sh [STAGE ...] > runs/franka_hand.log 2>&1 &
 # Stages (default: all, in this order):
 #   method  PushGraspGain-v0 seeds 0-2; seeds 0 and 1 are the pilot's runs of PILOT_DESIGN
-#           (docs/results/pilot_gain/pilot.sh), linked, not retrained (its config must be the zoo config's)
+#           (docs/results/pilot_gain/pilot.sh), linked, not retrained (its config must be fast_fp32.yml's entry)
 #   paper   the paper's four methods, seeds 0-2 (GraspOnly-v0 first)
 #   more    seeds 3 and 4 of PushGrasp-v0 and GraspOnly-v0
 #   report  the tables of everything finished (sweep.md)
@@ -18,7 +18,7 @@ HERE=docs/results/franka_hand
 RUNS=runs/franka_hand
 # grasp only first: issue 28 holds the method against it on the challenging suite
 PAPER="GraspOnly-v0 PushGrasp-v0 PushGraspSingleView-v0 PushGraspSingleReward-v0"
-COMMON="--profile fast --episodes 50 --scenarios random covering gathering challenging --num-cpus 2 --cpus-per-run 1 --log-dir $RUNS --progress-seconds 300"
+COMMON="--profile fast --config $HERE/fast_fp32.yml --episodes 50 --scenarios random covering gathering challenging --num-cpus 2 --cpus-per-run 1 --log-dir $RUNS --progress-seconds 300"
 
 link_pilot() {  # the pilot's finished runs of PILOT_DESIGN as the method's seeds 0 and 1
     local seed source

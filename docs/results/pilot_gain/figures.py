@@ -1,20 +1,45 @@
 """The pilot's tables and figures from its run folders (issue 28): run from the repository root,
 ``.venv/bin/python docs/results/pilot_gain/figures.py [RUNS]`` (default ``runs/pilot_gain``). Writes
-``summary.md`` and ``blocks.md`` next to this script, and ``docs/pilot_gain_training.png`` and
+``summary.md``, ``blocks.md`` and ``validation.md`` (the aids' packed validation, from each run's
+``validation_packed.json``, written by ``validate.sh``) next to this script, and ``docs/pilot_gain_training.png`` and
 ``docs/pilot_gain_actions.png``. Every figure is a training-time figure: no evaluation seeds."""
 
 from __future__ import annotations
 
+import json
 import os
 import sys
+from collections.abc import Sequence
 
-from sb3_pushgrasp.experiments.actions_table import format_action_blocks, format_run_summaries, plot_action_blocks
+from sb3_pushgrasp.experiments.actions_table import (action_blocks, episode_ends, format_action_blocks,
+                                                     format_run_summaries, plot_action_blocks)
+from sb3_pushgrasp.experiments.plot import read_actions
 from sb3_pushgrasp.experiments.plot import plot_runs
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DESIGNS = {"A": "A: exploration object", "B": "B: C + grasp symmetry", "C": "C: exploration beside",
            "D": "D: C + surprise replay", "E": "E: C + grasp first 500",
            "F": "F: C + packed scenes (random:3,packed:1)"}
+
+
+def validation_table(folders: Sequence[str], last: int = 1000) -> str:
+    """A Markdown table, one row per run folder holding ``validation_packed.json``: grasp success and
+    tables cleared over its last ``last`` training actions, then the validation's completion, grasp
+    success, action efficiency and pushes per episode (greedy, through the failure memory)."""
+    lines = [f"| run | training grasp success (last {last}) | tables cleared in training | validation: episodes | "
+             "completion | grasp success | action efficiency | pushes per episode |", "|" + " --- |" * 8]
+    for folder in folders:
+        path = os.path.join(folder, "validation_packed.json")
+        if not os.path.isfile(path):
+            continue
+        with open(path, encoding="utf-8") as handle:
+            found = json.load(handle)
+        training = action_blocks(read_actions(folder)[-last:], last, episode_ends(folder) or [])[0]
+        cleared = "—" if training["cleared"] is None else f"{training['cleared']:.0%}"
+        lines.append(f"| {folder} | {training['grasp_success']:.0%} | {cleared} | {found['episodes']} | "
+                     f"{found['completion']:.0%} | {found['grasp_success']:.1%} | {found['action_efficiency']:.1%} | "
+                     f"{found['pushes_per_episode']:.2f} |")
+    return "\n".join(lines)
 
 
 def main(runs: str) -> None:
@@ -26,6 +51,8 @@ def main(runs: str) -> None:
         handle.write(format_run_summaries(folders, last=1000) + "\n")
     with open(os.path.join(HERE, "blocks.md"), "w", encoding="utf-8") as handle:
         handle.write("\n\n".join(format_action_blocks(folder, 500) for folder in folders) + "\n")
+    with open(os.path.join(HERE, "validation.md"), "w", encoding="utf-8") as handle:
+        handle.write(validation_table(folders) + "\n")
     docs = os.path.dirname(os.path.dirname(HERE))
     plot_runs(folders, os.path.join(docs, "pilot_gain_training.png"), labels=labels,
               title="Pilot of PushGraspGain-v0: rolling grasp success")
