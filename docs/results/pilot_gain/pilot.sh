@@ -9,7 +9,9 @@
 #   on C, each one training aid: B: symmetry.yml (+ grasp_symmetry)  D: surprise.yml (+ surprise_replay)
 #   E: grasp_first.yml (+ grasp_first 500)  F: packed_blend.yml (on scenes "random:3,packed:1")
 # Run from the repository root: nohup docs/results/pilot_gain/pilot.sh [DESIGN ...] > runs/pilot_gain.log 2>&1 &
-# (default designs: A C; seeds 0 1, or SEEDS="0" for one of them)
+# (default designs: A C; seeds 0 1, or SEEDS="0" for one of them). THREADS=2 runs one design at a
+# time on 2 torch threads with --env-process (the env in a worker process, the same training), for
+# a run that must finish sooner than two side by side would
 set -uo pipefail
 cd "$(dirname "$0")/../../.."
 SB3=.venv/bin/sb3-pushgrasp
@@ -31,8 +33,10 @@ run() {  # design seed
     if [ ! -f "$dir/model.zip" ]; then
         mkdir -p "$dir"
         ls "$dir"/checkpoints/model_*_steps.zip > /dev/null 2>&1 && resume=(--resume)
-        OMP_NUM_THREADS=1 nice -n 5 "$SB3" train --env PushGraspGain-v0 --config "$config" --seed "$2" --log-dir "$dir" \
-            --checkpoint-every 250 --checkpoint-minutes 10 --progress-seconds 300 "${resume[@]}" >> "$dir.log" 2>&1
+        [ "${THREADS:-1}" -gt 1 ] && resume+=(--env-process)
+        OMP_NUM_THREADS=${THREADS:-1} nice -n 5 "$SB3" train --env PushGraspGain-v0 --config "$config" --seed "$2" \
+            --log-dir "$dir" --checkpoint-every 250 --checkpoint-minutes 10 --progress-seconds 300 "${resume[@]}" \
+            >> "$dir.log" 2>&1
         echo "$dir exit $?"
     fi
     [ -f "$dir/model.zip" ] && mkdir -p "$kept" && cp "$dir"/{actions.csv,monitor.csv,run.json} "$dir.log" "$kept/"
@@ -40,6 +44,10 @@ run() {  # design seed
 designs=("$@")
 [ ${#designs[@]} -eq 0 ] && designs=(A C)
 for seed in ${SEEDS:-0 1}; do
-    for design in "${designs[@]}"; do run "$design" "$seed" & done
-    wait
+    if [ "${THREADS:-1}" -gt 1 ]; then
+        for design in "${designs[@]}"; do run "$design" "$seed"; done
+    else
+        for design in "${designs[@]}"; do run "$design" "$seed" & done
+        wait
+    fi
 done
