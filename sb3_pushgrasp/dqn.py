@@ -106,9 +106,7 @@ class PushGraspDQN(DQN):
         self._drawn_batch: tuple[int, np.ndarray, np.ndarray] | None = None  # (for step, slots, envs)
         self._prefetched: set[int] = set()  # frames whose cached value the next train step first uses
         self.exploration = exploration
-        self.double_q, self.loss = double_q, loss
-        self.grasp_symmetry = grasp_symmetry
-        self.train_on_newest = train_on_newest
+        self.double_q, self.loss, self.grasp_symmetry, self.train_on_newest = double_q, loss, grasp_symmetry, train_on_newest
         self.target_values_computed = self.target_values_reused = 0  # next-state values computed, taken from the cache
         self.target_values_prefetched = 0  # of the computed ones, those computed while the env stepped
         self._next_values: dict[int, torch.Tensor] = {}  # frame id -> max Q(s'; theta-), for one target network
@@ -129,6 +127,8 @@ class PushGraspDQN(DQN):
         if self.surprise_replay and not isinstance(self.replay_buffer, CompactReplayBuffer):
             raise ValueError(f"surprise_replay needs a CompactReplayBuffer, got {type(self.replay_buffer).__name__}")
         self.q_net_target.refresh_inference_on_notice()  # _on_step reports each target update
+        # Saved resolved (a new dict, the caller's is left alone): a loaded model runs as it trained.
+        self.policy_kwargs = {**self.policy_kwargs, "precision": self.q_net.precision}
         if self.verbose >= 1:  # once per model built or loaded, as SB3 names the device
             print(f"precision: {self.q_net.precision} ({self.policy.precision_reason})")
 

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 
-def test_auto_precision_is_resolved_once_and_saved(tmp_path) -> None:
+def test_auto_precision_is_resolved_once_and_saved(tmp_path, monkeypatch) -> None:
     from fake_env import BlockGraspEnv
 
     from sb3_pushgrasp import PushGraspDQN
@@ -18,10 +18,16 @@ def test_auto_precision_is_resolved_once_and_saved(tmp_path) -> None:
     assert resolve_precision("fp32") == "fp32"
     with pytest.raises(ValueError, match=r"'fp16'.*fp32, bf16, auto"):
         resolve_precision("fp16")
-    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), policy_kwargs=dict(num_rotations=4, backbone="small"))
-    assert model.q_net.precision == model.q_net_target.precision == expected  # the default is "auto"
+    asked = dict(num_rotations=4, backbone="small", precision="auto")
+    model = PushGraspDQN("PushGraspPolicy", BlockGraspEnv(size=16), policy_kwargs=asked)
+    assert model.q_net.precision == model.q_net_target.precision == expected
     assert model.policy._get_constructor_parameters()["precision"] == expected
+    assert asked["precision"] == "auto"  # the caller's dict is left as it was
     model.save(tmp_path / "model.zip")
+    # Loaded where "auto" would choose the other precision, it runs in the one it trained in.
+    other = expected == "fp32"
+    _stub_capability(monkeypatch, cuda=False, cuda_bf16=False, amx=other, avx512_bf16=other)
+    assert resolve_precision("auto") != expected
     assert PushGraspDQN.load(tmp_path / "model.zip").q_net.precision == expected
 
 

@@ -185,7 +185,7 @@ def plot_action_blocks(log_dirs: Sequence[str], output: str, block: int = 250,
         axis.set_ylim(0, 100)
         axis.grid(alpha=0.3)
         axis.set_title(f"{title} per {block} actions")
-    grasps.legend(loc="upper left", fontsize=8)
+    grasps.legend(loc="lower right", fontsize=8)  # the success lines run high, the bottom is empty
     figure.tight_layout()
     figure.savefig(output)
     plt.close(figure)

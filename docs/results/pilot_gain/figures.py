@@ -22,14 +22,14 @@ DESIGNS = {"A": "A: exploration object", "B": "B: C + grasp symmetry", "C": "C: 
            "F": "F: C + packed scenes (random:3,packed:1)"}
 
 
-def validation_table(folders: Sequence[str], last: int = 1000) -> str:
-    """A Markdown table, one row per run folder holding ``validation_packed.json``: grasp success and
-    tables cleared over its last ``last`` training actions, then the validation's completion, grasp
-    success, action efficiency and pushes per episode (greedy, through the failure memory)."""
+def validation_table(folders: Sequence[str], last: int = 1000, name: str = "validation_packed.json") -> str:
+    """A Markdown table, one row per run folder holding the validation file ``name``: grasp success
+    and tables cleared over its last ``last`` training actions, then the validation's completion,
+    grasp success, action efficiency and pushes per episode (greedy, through the failure memory)."""
     lines = [f"| run | training grasp success (last {last}) | tables cleared in training | validation: episodes | "
              "completion | grasp success | action efficiency | pushes per episode |", "|" + " --- |" * 8]
     for folder in folders:
-        path = os.path.join(folder, "validation_packed.json")
+        path = os.path.join(folder, name)
         if not os.path.isfile(path):
             continue
         with open(path, encoding="utf-8") as handle:
@@ -52,7 +52,10 @@ def main(runs: str) -> None:
     with open(os.path.join(HERE, "blocks.md"), "w", encoding="utf-8") as handle:
         handle.write("\n\n".join(format_action_blocks(folder, 500) for folder in folders) + "\n")
     with open(os.path.join(HERE, "validation.md"), "w", encoding="utf-8") as handle:
-        handle.write(validation_table(folders) + "\n")
+        handle.write("20 packed scenes (seeds 1,500,000-1,500,019), each run on the machine that trained it:\n\n"
+                     + validation_table(folders) + "\n\n60 packed scenes (seeds 1,500,000-1,500,059), all on one "
+                     "machine (the note in each validation_packed_60.json):\n\n"
+                     + validation_table(folders, name="validation_packed_60.json") + "\n")
     docs = os.path.dirname(os.path.dirname(HERE))
     plot_runs(folders, os.path.join(docs, "pilot_gain_training.png"), labels=labels,
               title="Pilot of PushGraspGain-v0: rolling grasp success")
