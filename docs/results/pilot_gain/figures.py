@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import glob
 import json
 import os
 import sys
@@ -23,20 +24,18 @@ DESIGNS = {"A": "A: exploration object", "B": "B: C + grasp symmetry", "C": "C: 
 
 
 def validation_table(folders: Sequence[str], last: int = 1000, name: str = "validation_packed.json") -> str:
-    """A Markdown table, one row per run folder holding the validation file ``name``: grasp success
+    """A Markdown table, one row per validation file matching ``name`` (a glob) in a run folder: grasp success
     and tables cleared over its last ``last`` training actions, then the validation's completion,
     grasp success, action efficiency and pushes per episode (greedy, through the failure memory)."""
     lines = [f"| run | training grasp success (last {last}) | tables cleared in training | validation: episodes | "
              "completion | grasp success | action efficiency | pushes per episode |", "|" + " --- |" * 8]
-    for folder in folders:
-        path = os.path.join(folder, name)
-        if not os.path.isfile(path):
-            continue
+    files = [(folder, os.path.join(folder, match)) for folder in folders for match in sorted(glob.glob(name, root_dir=folder))]
+    for folder, path in files:
         with open(path, encoding="utf-8") as handle:
             found = json.load(handle)
         training = action_blocks(read_actions(folder)[-last:], last, episode_ends(folder) or [])[0]
         cleared = "—" if training["cleared"] is None else f"{training['cleared']:.0%}"
-        lines.append(f"| {folder} | {training['grasp_success']:.0%} | {cleared} | {found['episodes']} | "
+        lines.append(f"| {path} | {training['grasp_success']:.0%} | {cleared} | {found['episodes']} | "
                      f"{found['completion']:.0%} | {found['grasp_success']:.1%} | {found['action_efficiency']:.1%} | "
                      f"{found['pushes_per_episode']:.2f} |")
     return "\n".join(lines)
@@ -53,9 +52,9 @@ def main(runs: str) -> None:
         handle.write("\n\n".join(format_action_blocks(folder, 500) for folder in folders) + "\n")
     with open(os.path.join(HERE, "validation.md"), "w", encoding="utf-8") as handle:
         handle.write("20 packed scenes (seeds 1,500,000-1,500,019), each run on the machine that trained it:\n\n"
-                     + validation_table(folders) + "\n\n60 packed scenes (seeds 1,500,000-1,500,059), all on one "
-                     "machine (the note in each validation_packed_60.json):\n\n"
-                     + validation_table(folders, name="validation_packed_60.json") + "\n")
+                     + validation_table(folders) + "\n\n60 packed scenes (seeds 1,500,000-1,500,059), compared only "
+                     "on one CPU (the file's suffix; C/seed_1 is the control, the shipped model in fp32):\n\n"
+                     + validation_table(folders, name="validation_packed_60_*.json") + "\n")
     docs = os.path.dirname(os.path.dirname(HERE))
     plot_runs(folders, os.path.join(docs, "pilot_gain_training.png"), labels=labels,
               title="Pilot of PushGraspGain-v0: rolling grasp success")
