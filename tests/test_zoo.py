@@ -89,3 +89,19 @@ def test_rl_zoo_dqn_sampler_net_arch_is_rejected_clearly():
 
     with pytest.raises(ValueError, match=r"no MLP head for net_arch.*sb3-pushgrasp zoo"):
         DQN(PushGraspPolicy, BlockGraspEnv(16, 4), policy_kwargs={"net_arch": [64, 64]})
+
+
+def test_the_results_configs_are_the_zoo_configs_with_precision_pinned():
+    """The grid's fast_fp32.yml and the pilot's design C (beside.yml, linked into the grid as the
+    method's seeds 0 and 1) must train what the fast zoo config trains, in fp32."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    zoo = yaml.safe_load((root / "zoo_configs" / "pushgrasp_dqn_fast.yml").read_text())
+    grid = yaml.safe_load((root / "docs" / "results" / "franka_hand" / "fast_fp32.yml").read_text())
+    pilot_c = yaml.safe_load((root / "docs" / "results" / "pilot_gain" / "beside.yml").read_text())
+    assert set(grid) == set(zoo)
+    for env_id, entry in zoo.items():
+        pinned = {**entry, "policy_kwargs": {**entry["policy_kwargs"], "precision": "fp32"}}
+        assert grid[env_id] == pinned, env_id
+    assert pilot_c["PushGraspGain-v0"] == grid["PushGraspGain-v0"]

@@ -3,13 +3,15 @@
 # (PushGraspGain-v0) and the paper's four methods trained the same way (the fast profile of
 # zoo_configs/pushgrasp_dqn_fast.yml pinned to fp32: fast_fp32.yml beside this script; 3000 actions,
 # random 10-object scenes), each evaluated on random, covering and gathering scenes (50 episodes
-# each), the challenging suite (60) and the lone cube. Runs go to runs/franka_hand/<env id>/seed_<s>; their small files are copied next to
-# this script after every stage (collect.py), with the report (sweep.md). Restartable: finished
-# runs and evaluations are reused, checkpointed runs resumed. From the repository root:
+# each), the challenging suite (60) and the lone cube. Runs go to runs/franka_hand/<env id>/seed_<s>;
+# their small files are copied next to this script after every stage (collect.py), with the report
+# (sweep.md). Restartable: finished runs and evaluations are reused, checkpointed runs resumed.
+# From the repository root:
 #   PILOT_DESIGN=C nohup nice -n 5 docs/results/franka_hand/grid.sh [STAGE ...] > runs/franka_hand.log 2>&1 &
 # Stages (default: all, in this order):
 #   method  PushGraspGain-v0 seeds 0-2; seeds 0 and 1 are the pilot's runs of PILOT_DESIGN
-#           (docs/results/pilot_gain/pilot.sh), linked, not retrained (its config must be fast_fp32.yml's entry)
+#           (docs/results/pilot_gain/pilot.sh), linked, not retrained (its config must be
+#           fast_fp32.yml's entry)
 #   paper   the paper's four methods, seeds 0-2 (GraspOnly-v0 first)
 #   more    seeds 3 and 4 of PushGrasp-v0 and GraspOnly-v0
 #   report  the tables of everything finished (sweep.md)

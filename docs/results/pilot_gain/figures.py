@@ -1,8 +1,9 @@
 """The pilot's tables and figures from its run folders (issue 28): run from the repository root,
 ``.venv/bin/python docs/results/pilot_gain/figures.py [RUNS]`` (default ``runs/pilot_gain``). Writes
 ``summary.md``, ``blocks.md`` and ``validation.md`` (the aids' packed validation, from each run's
-``validation_packed.json``, written by ``validate.sh``) next to this script, and ``docs/pilot_gain_training.png`` and
-``docs/pilot_gain_actions.png``. Every figure is a training-time figure: no evaluation seeds."""
+``validation_packed*.json``, written by ``validate.sh``) next to this script, and
+``docs/pilot_gain_training.png`` and ``docs/pilot_gain_actions.png``. Every figure is a
+training-time figure: no evaluation seeds."""
 
 from __future__ import annotations
 
@@ -14,8 +15,7 @@ from collections.abc import Sequence
 
 from sb3_pushgrasp.experiments.actions_table import (action_blocks, episode_ends, format_action_blocks,
                                                      format_run_summaries, plot_action_blocks)
-from sb3_pushgrasp.experiments.plot import read_actions
-from sb3_pushgrasp.experiments.plot import plot_runs
+from sb3_pushgrasp.experiments.plot import plot_runs, read_actions
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DESIGNS = {"A": "A: exploration object", "B": "B: C + grasp symmetry", "C": "C: exploration beside",

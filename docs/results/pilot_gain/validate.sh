@@ -5,10 +5,10 @@
 # evaluation families.
 #   docs/results/pilot_gain/validate.sh [DESIGN ...]   (default: every design with finished runs)
 # Writes, by the amended rule (results.md; the first rule's 20-scene validation_packed.json files
-# are its first 20 scenes), <run>/validation_packed_60_<cpu>.json (60 scenes; <cpu>: avx512_bf16, avx512, amx or avx2, as
-# float rounding and so the episodes differ between CPUs), copied next to this script; and on
-# each CPU once the control: the shipped model (C's seed 1) in fp32 on the same 60 scenes,
-# C/seed_1/validation_packed_60_<cpu>.json.
+# are its first 20 scenes), <run>/validation_packed_60_<cpu>.json (60 scenes; <cpu>: avx512_bf16,
+# avx512, amx or avx2, as float rounding and so the episodes differ between CPUs), copied next to
+# this script; and on each CPU once the control: the shipped model (C's seed 1) in fp32 on the
+# same 60 scenes, C/seed_1/validation_packed_60_<cpu>.json.
 set -uo pipefail
 cd "$(dirname "$0")/../../.."
 HERE=docs/results/pilot_gain
@@ -24,9 +24,9 @@ summary() { grep -E "^(grasp success|completion|action efficiency|pushes per)" "
 control="$HERE/C/seed_1/validation_packed_60_$CPU.json"
 if [ ! -f "$control" ]; then
     $PY "$HERE/fp32_copy.py" sb3_pushgrasp/models/pushgrasp_fast.zip runs/pilot_gain/control/model.zip
-    evaluate runs/pilot_gain/control/model.zip runs/pilot_gain/control/validation_packed_60.json 60 \
-        && cp runs/pilot_gain/control/validation_packed_60.json "$control" \
-        && echo "control (shipped model, fp32, $CPU): $(summary runs/pilot_gain/control/validation_packed_60.log)"
+    evaluate runs/pilot_gain/control/model.zip "runs/pilot_gain/control/validation_packed_60_$CPU.json" 60 \
+        && cp "runs/pilot_gain/control/validation_packed_60_$CPU.json" "$control" \
+        && echo "control (shipped model, fp32, $CPU): $(summary "runs/pilot_gain/control/validation_packed_60_$CPU.log")"
 fi
 designs=("$@")
 [ ${#designs[@]} -eq 0 ] && designs=($(ls runs/pilot_gain | grep -v control))
@@ -35,7 +35,8 @@ for design in "${designs[@]}"; do
         [ -f "$model" ] || continue
         run=$(dirname "$model") kept="$HERE/$design/$(basename "$run")"
         mkdir -p "$kept"
-        evaluate "$model" "$run/validation_packed_60.json" 60 && cp "$run/validation_packed_60.json" "$kept/validation_packed_60_$CPU.json"
-        echo "$run ($CPU, 60 scenes): $(summary "$run/validation_packed_60.log")"
+        # named after the CPU in runs/ too: a file another CPU wrote is not taken for this one's
+        evaluate "$model" "$run/validation_packed_60_$CPU.json" 60 && cp "$run/validation_packed_60_$CPU.json" "$kept/"
+        echo "$run ($CPU, 60 scenes): $(summary "$run/validation_packed_60_$CPU.log")"
     done
 done
