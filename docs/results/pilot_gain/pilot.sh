@@ -11,7 +11,8 @@
 # Run from the repository root: nohup docs/results/pilot_gain/pilot.sh [DESIGN ...] > runs/pilot_gain.log 2>&1 &
 # (default designs: A C; seeds 0 1, or SEEDS="0" for one of them). THREADS=2 runs one design at a
 # time on 2 torch threads with --env-process (the env in a worker process, the same training), for
-# a run that must finish sooner than two side by side would
+# a run that must finish sooner than two side by side would. VALIDATE=1 plays each finished run's
+# validation (validate.sh DESIGN, log runs/pilot_gain/DESIGN/validate.log) as soon as it is done
 set -uo pipefail
 cd "$(dirname "$0")/../../.."
 SB3=.venv/bin/sb3-pushgrasp
@@ -39,7 +40,8 @@ run() {  # design seed
             >> "$dir.log" 2>&1
         echo "$dir exit $?"
     fi
-    [ -f "$dir/model.zip" ] && mkdir -p "$kept" && cp "$dir"/{actions.csv,monitor.csv,run.json} "$dir.log" "$kept/"
+    [ -f "$dir/model.zip" ] && mkdir -p "$kept" && cp "$dir"/{actions.csv,monitor.csv,run.json} "$dir.log" "$kept/" \
+        && { [ "${VALIDATE:-0}" != 1 ] || "$HERE/validate.sh" "$1" >> "runs/pilot_gain/$1/validate.log" 2>&1; }
 }
 designs=("$@")
 [ ${#designs[@]} -eq 0 ] && designs=(A C)

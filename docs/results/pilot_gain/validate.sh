@@ -22,12 +22,16 @@ evaluate() {  # model output episodes
 }
 summary() { grep -E "^(grasp success|completion|action efficiency|pushes per)" "$1" | tr -s ' ' | paste -sd ' '; }
 control="$HERE/C/seed_1/validation_packed_60_$CPU.json"
-if [ ! -f "$control" ]; then
-    $PY "$HERE/fp32_copy.py" sb3_pushgrasp/models/pushgrasp_fast.zip runs/pilot_gain/control/model.zip
-    evaluate runs/pilot_gain/control/model.zip "runs/pilot_gain/control/validation_packed_60_$CPU.json" 60 \
-        && cp "runs/pilot_gain/control/validation_packed_60_$CPU.json" "$control" \
-        && echo "control (shipped model, fp32, $CPU): $(summary "runs/pilot_gain/control/validation_packed_60_$CPU.log")"
-fi
+mkdir -p runs/pilot_gain/control
+(  # one control per CPU, also when two of these scripts run side by side (pilot.sh VALIDATE=1)
+    flock 9
+    if [ ! -f "$control" ]; then
+        $PY "$HERE/fp32_copy.py" sb3_pushgrasp/models/pushgrasp_fast.zip runs/pilot_gain/control/model.zip
+        evaluate runs/pilot_gain/control/model.zip "runs/pilot_gain/control/validation_packed_60_$CPU.json" 60 \
+            && cp "runs/pilot_gain/control/validation_packed_60_$CPU.json" "$control" \
+            && echo "control (shipped model, fp32, $CPU): $(summary "runs/pilot_gain/control/validation_packed_60_$CPU.log")"
+    fi
+) 9> runs/pilot_gain/control/lock
 designs=("$@")
 [ ${#designs[@]} -eq 0 ] && designs=($(ls runs/pilot_gain | grep -v control))
 for design in "${designs[@]}"; do
