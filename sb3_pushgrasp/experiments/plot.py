@@ -61,7 +61,7 @@ def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: S
     axis.set_ylim(0, 100)
     axis.grid(alpha=0.3)
     axis.set_title(title)
-    axis.legend(loc="upper left", fontsize=8)  # the curves start low: the upper left is free
+    axis.legend(loc="best", fontsize=8)  # where it covers the fewest points: curves start low or high
     figure.tight_layout()
     figure.savefig(output)
     plt.close(figure)
