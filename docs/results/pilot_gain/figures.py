@@ -43,10 +43,10 @@ def validation_table(folders: Sequence[str], last: int = 1000, name: str = "vali
     grasp success, action efficiency and pushes per episode (greedy, through the failure memory).
     With ``control`` (a run folder), two more columns: completion and grasp success minus the
     control's file of the same name (the same scenes on the same CPU), in points."""
-    extra = " completion vs control (points) | grasp success vs control (points) |" if control else ""
-    lines = [f"| run | training grasp success (last {last}) | tables cleared in training | validation: episodes | "
-             "completion | grasp success | action efficiency | pushes per episode |" + extra,
-             "|" + " --- |" * (10 if control else 8)]
+    header = (f"| run | training grasp success (last {last}) | tables cleared in training | validation: episodes | "
+              "completion | grasp success | action efficiency | pushes per episode |"
+              + (" completion vs control (points) | grasp success vs control (points) |" if control else ""))
+    lines = [header, "|" + " --- |" * (header.count("|") - 1)]
     files = [(folder, os.path.join(folder, match)) for folder in folders for match in sorted(glob.glob(name, root_dir=folder))]
     for folder, path in files:
         found = _read(path)
