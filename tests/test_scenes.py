@@ -175,3 +175,32 @@ def test_a_blend_draws_each_episodes_family_by_share_and_names_bad_parts():
                        ("random:1,random:2", "distinct")):
         with pytest.raises(ValueError, match=named):
             scene_family(bad)
+
+
+@pytest.mark.parametrize("arrangement", ["scattered", "gathering", "packed"])
+def test_table_i_scenes_build_every_shape_in_their_arrangement(arrangement):
+    from sb3_pushgrasp.experiments.generalization import table_scene
+    from sb3_pushgrasp.sim.simulator import Simulator
+
+    shapes = ["triangle", "semicircle", "cylinder", "l_block", "arch", "cube"]
+    for seed in (0, 1):
+        spec = table_scene(np.random.default_rng(seed), shapes, arrangement)
+        assert spec == table_scene(np.random.default_rng(seed), shapes, arrangement)
+        assert sorted(o.shape for o in spec.objects) == sorted(shapes)
+        with Simulator() as sim:
+            names = build_scene(sim, spec)
+            assert len(names) == 6, (arrangement, seed)
+            boxes = [sim.aabb(name) for name in names]
+        nearest = [min(float(np.max(np.maximum(b[0][:2] - a[1][:2], a[0][:2] - b[1][:2])))
+                       for b in boxes if b is not a) for a in boxes]
+        if arrangement == "scattered":
+            assert min(nearest) > 0.005, nearest  # apart: room for a finger on every side
+        else:
+            assert sum(gap <= 0.004 for gap in nearest) >= 5, nearest  # nearly all touch a neighbour
+
+
+def test_table_i_scene_names_the_allowed_arrangements():
+    from sb3_pushgrasp.experiments.generalization import table_scene
+
+    with pytest.raises(ValueError, match="scattered, gathering, packed, got 'heap'"):
+        table_scene(np.random.default_rng(0), ["cube"], "heap")

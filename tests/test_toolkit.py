@@ -174,8 +174,10 @@ def test_generalization_and_ablation_commands(tmp_path, capsys):
     run = tmp_path / "run"
     assert main(["train", "--config", config, "--log-dir", str(run), "--timesteps", "6"]) == 0
     out = tmp_path / "table.json"
-    assert main(["generalization", "--model", str(run / "model.zip"), "--appearances", "2", "--output", str(out)]) == 0
+    assert main(["generalization", "--model", str(run / "model.zip"), "--appearances", "2", "--output", str(out),
+                 "--arrangement", "gathering"]) == 0
     table = json.loads(out.read_text())
+    assert table.pop("arrangement") == "gathering"
     activity = table.pop("activity")
     assert set(table) == set(activity) == {"1U+5K", "3U+3K", "5U+1K"}
     for counts in table.values():

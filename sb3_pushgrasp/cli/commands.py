@@ -75,13 +75,14 @@ def generalization_command(args: argparse.Namespace) -> int:
     from sb3_pushgrasp.experiments.generalization import format_activity, format_generalization, generalization
 
     activity: dict[str, dict[str, int]] = {}
-    table = generalization(_model_path(args.model), args.appearances, args.seed, progress=True, activity=activity)
+    table = generalization(_model_path(args.model), args.appearances, args.seed, progress=True, activity=activity,
+                           arrangement=args.arrangement)
     print(format_generalization(table))
     print()
     print(format_activity(activity))
     if args.output:
         with open(args.output, "w", encoding="utf-8") as handle:
-            json.dump({**table, "activity": activity}, handle, indent=2)
+            json.dump({**table, "arrangement": args.arrangement, "activity": activity}, handle, indent=2)
     return 0
 
 

@@ -9,6 +9,7 @@ from typing import Any
 from sb3_pushgrasp.cli import commands as handlers
 from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
 from sb3_pushgrasp.envs.registration import PAPER_ENV_IDS as PAPER_METHODS
+from sb3_pushgrasp.experiments.generalization import ARRANGEMENTS
 from sb3_pushgrasp.sim.scene_families import scenario_help
 
 __all__ = ["DESCRIPTIONS", "PAPER_METHODS", "build_parser"]
@@ -124,8 +125,11 @@ def build_parser() -> argparse.ArgumentParser:
     general.add_argument("--appearances", type=int, default=30,
                          help="appearances of each novel shape per group (default: 30, the paper's)")
     general.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: 0)")
-    general.add_argument("--output", help="also write the counts, and under 'activity' each group's actions, "
-                         "pushes, grasps and objects lost, to this JSON file")
+    general.add_argument("--arrangement", default="scattered", choices=ARRANGEMENTS,
+                         help="how the six objects lie: apart (the default), in one cluster 2 mm apart, or in "
+                              "groups 0.5 mm apart (the challenging arrangements)")
+    general.add_argument("--output", help="also write the counts, the arrangement, and under 'activity' each "
+                         "group's actions, pushes, grasps and objects lost, to this JSON file")
     general.set_defaults(handler=handlers.generalization_command)
 
     ablation = command("ablation", "the paper's Fig. 5: four methods, one budget")

@@ -3,19 +3,28 @@
 Groups 1U+5K, 3U+3K and 5U+1K; the novel shapes triangle, semicircle and cylinder each appear
 ``appearances`` (30) times per group, assigned in turn to the novel slots of successive scenes;
 the known shapes are drawn at random. Each scene is played greedily until the env ends it.
+
+The paper says only that the six objects are "placed in the working space"; ``arrangement`` picks
+how: ``scattered`` (apart, the default), ``gathering`` (one cluster, 2 mm gaps) or ``packed``
+(groups 0.5 mm apart, the challenging arrangements).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-__all__ = ["GROUPS", "NOVEL", "PAPER_TABLE", "format_activity", "format_generalization", "generalization", "schedule"]
+if TYPE_CHECKING:
+    from sb3_pushgrasp.sim.scene_spec import SceneSpec
+
+__all__ = ["ARRANGEMENTS", "GROUPS", "NOVEL", "PAPER_TABLE", "format_activity", "format_generalization", "generalization",
+           "schedule", "table_scene"]
 
 NOVEL = ("triangle", "semicircle", "cylinder")
 GROUPS = ((1, 5), (3, 3), (5, 1))
+ARRANGEMENTS = ("scattered", "gathering", "packed")
 PAPER_TABLE = {  # Table I of the paper: "our method" row per group, successes out of 30
     "1U+5K": (11, 14, 17), "3U+3K": (6, 10, 14), "5U+1K": (5, 6, 12),
 }
@@ -28,9 +37,24 @@ def schedule(novel_per_scene: int, appearances: int) -> list[list[str]]:
     return [slots[k * novel_per_scene:(k + 1) * novel_per_scene] for k in range(scenes)]
 
 
+def table_scene(rng: np.random.Generator, shapes: list[str], arrangement: str = "scattered") -> SceneSpec:
+    """One Table I scene: exactly ``shapes``, in random order, laid out by ``arrangement``."""
+    from sb3_pushgrasp.sim.scenes import gathering_scene, packed_scene, scattered_scene
+    from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS
+
+    if arrangement not in ARRANGEMENTS:
+        raise ValueError(f"arrangement must be one of {', '.join(ARRANGEMENTS)}, got {arrangement!r}")
+    if arrangement == "scattered":
+        return scattered_scene(rng, shapes)
+    ordered = [shapes[int(k)] for k in rng.permutation(len(shapes))]
+    build = gathering_scene if arrangement == "gathering" else packed_scene
+    return build(rng, ordered, DEFAULT_BOUNDS)
+
+
 def generalization(model_path: str, appearances: int = 30, seed: int = 0,
                    env_overrides: dict[str, Any] | None = None, progress: bool = False,
-                   activity: dict[str, dict[str, int]] | None = None, memory: bool = True) -> dict[str, dict[str, list[int]]]:
+                   activity: dict[str, dict[str, int]] | None = None, memory: bool = True,
+                   arrangement: str = "scattered") -> dict[str, dict[str, list[int]]]:
     """``{group: {shape: [successes, appearances]}}`` for every group of the paper.
 
     :param progress: print a line per scene.
@@ -39,15 +63,17 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
     :param activity: if given, filled with ``{group: {"scenes", "actions", "pushes", "grasps",
         "objects_out"}}``, totals over the group's scenes: how the scenes were spent, which the
         paper's table does not show.
+    :param arrangement: how each scene's six objects are laid out (:data:`ARRANGEMENTS`).
     """
     from sb3_pushgrasp.experiments.evaluate import EVAL_SEED_OFFSET, env_settings, load_model
     from sb3_pushgrasp.experiments.train import make_env
     from sb3_pushgrasp.experiments.failure_memory import GreedyActor
     from sb3_pushgrasp.sim.objects import shape_names
-    from sb3_pushgrasp.sim.scenes import scattered_scene
 
     if appearances < 1:
         raise ValueError(f"appearances must be >= 1, got {appearances}")
+    if arrangement not in ARRANGEMENTS:
+        raise ValueError(f"arrangement must be one of {', '.join(ARRANGEMENTS)}, got {arrangement!r}")
     env_id, kwargs = env_settings(model_path, None, None, env_overrides)
     env = make_env(env_id, kwargs)
     rng = np.random.default_rng(seed + EVAL_SEED_OFFSET)
@@ -63,7 +89,7 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
             scenes = schedule(novel_count, appearances)
             for index, novel_shapes in enumerate(scenes):
                 shapes = novel_shapes + [known[int(k)] for k in rng.integers(len(known), size=known_count)]
-                obs, _ = env.reset(seed=int(rng.integers(1 << 31)), options={"scene": scattered_scene(rng, shapes)})
+                obs, _ = env.reset(seed=int(rng.integers(1 << 31)), options={"scene": table_scene(rng, shapes, arrangement)})
                 act.reset()
                 for shape in novel_shapes:
                     counts[shape][1] += 1
