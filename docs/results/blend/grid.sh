@@ -1,0 +1,57 @@
+#!/bin/bash
+# Issues 28 and 29 on the blend of training scenes (random 3 in 4, packed 1 in 4: pilot aid F, kept):
+# the project's method (PushGraspGain-v0, design C + F) and the paper's four methods trained the same
+# way (blend_fp32.yml beside this script; 3000 actions), each evaluated on random, covering and
+# gathering scenes (50 episodes each), the challenging suite (60) and the lone cube. Runs go to
+# runs/blend/<env id>/seed_<s>; after every stage their small files are copied next to this script
+# (collect.py) with the report (sweep.md). Restartable: finished runs and evaluations are reused,
+# checkpointed runs resumed. From the repository root:
+#   nohup nice -n 5 docs/results/blend/grid.sh [STAGE ...] > runs/blend.log 2>&1 &
+# Stages (default: all, in this order):
+#   method     PushGraspGain-v0 seeds 0-2; seed 0 is pilot aid F's seed 0 (its model is in git under
+#              docs/results/pilot_gain/F/seed_0), restored into runs/pilot_gain and linked, not retrained
+#   grasponly  GraspOnly-v0 seeds 0-2 (issue 28's 30-point comparison)
+#   paper      the paper's other three methods, seeds 0-2
+#   more       seeds 3 and 4 of PushGrasp-v0 and GraspOnly-v0
+#   report     the tables of everything finished (sweep.md)
+cd "$(dirname "$0")/../../.."
+HERE=docs/results/blend
+RUNS=runs/blend
+PILOT=docs/results/pilot_gain/F/seed_0
+COMMON="--profile fast --config $HERE/blend_fp32.yml --episodes 50 --scenarios random covering gathering challenging --num-cpus 2 --cpus-per-run 1 --log-dir $RUNS --progress-seconds 300"
+ALL="PushGraspGain-v0 GraspOnly-v0 PushGrasp-v0 PushGraspSingleView-v0 PushGraspSingleReward-v0"
+
+link_pilot() {  # aid F's seed 0 as the method's seed 0
+    local source=runs/pilot_gain/F/seed_0
+    [ -e "$RUNS/PushGraspGain-v0/seed_0" ] && return
+    if [ ! -f "$source/model.zip" ]; then  # a fresh checkout: the committed model and files, and the
+        # evaluations of that very model collected here (touched: newer than the model, so reused)
+        mkdir -p "$source" && cp "$PILOT"/{model.zip,actions.csv,monitor.csv,run.json} "$source/"
+        for found in "$HERE"/PushGraspGain-v0/seed_0/evaluation_*.json; do
+            [ -f "$found" ] && cp "$found" "$source/" && touch "$source/$(basename "$found")"
+        done
+    fi
+    mkdir -p "$RUNS/PushGraspGain-v0" && ln -s "$(realpath "$source")" "$RUNS/PushGraspGain-v0/seed_0"
+}
+finish_stage() {  # lone cube, copies, report
+    docs/results/new_physics/lone_cube.sh "$RUNS"
+    .venv/bin/python docs/results/new_physics/collect.py "$RUNS" "$HERE" > /dev/null
+    .venv/bin/sb3-pushgrasp sweep $COMMON --methods $ALL --seeds 0 1 2 3 4 --report-only > /dev/null \
+        && cp "$RUNS/sweep.md" "$HERE/sweep.md"
+}
+stage() {
+    case "$1" in
+        # seeds 1 and 2 first: their training shares the machine with the evaluation of seed 0
+        method) link_pilot; .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGraspGain-v0 --seeds 1 2 0 ;;
+        grasponly) .venv/bin/sb3-pushgrasp sweep $COMMON --methods GraspOnly-v0 --seeds 0 1 2 ;;
+        paper) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 PushGraspSingleView-v0 \
+                   PushGraspSingleReward-v0 --seeds 0 1 2 ;;
+        more) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 GraspOnly-v0 --seeds 3 4 ;;
+        report) ;;
+        *) echo "unknown stage $1 (allowed: method grasponly paper more report)" >&2; return 1 ;;
+    esac && finish_stage
+}
+while pgrep -f "sb3-pushgrasp (sweep|train|evaluate)|pilot_gain/pilot.sh" > /dev/null; do sleep 60; done  # the machine to itself
+stages=("$@")
+[ ${#stages[@]} -eq 0 ] && stages=(method grasponly paper more report)
+for name in "${stages[@]}"; do stage "$name" || exit 1; done
