@@ -89,6 +89,11 @@ def test_run_files_name_paths_below_the_working_directory_relative(tmp_path, mon
     assert portable_path(str(outside)) == str(outside)  # no relative path climbing out of the folder
     assert same_file_path("runs/model.zip", str(inside)) and same_file_path(str(inside), "runs/model.zip")
     assert not same_file_path(None, str(inside))
+    (tmp_path / "runs").mkdir()
+    inside.write_bytes(b"model")
+    (tmp_path / "linked").symlink_to(tmp_path / "runs")
+    assert same_file_path("linked/model.zip", str(inside)) and same_file_path(str(inside), "linked/model.zip")
+    assert not same_file_path("linked/other.zip", str(inside))
 
 
 def test_the_challenging_suite_gets_enough_episodes_in_all_not_per_file():

@@ -17,5 +17,6 @@ def portable_path(path: str) -> str:
 
 def same_file_path(recorded: object, path: str) -> bool:
     """Whether a path a run file recorded (relative to the working directory, or absolute as
-    written before :func:`portable_path`) names ``path``."""
-    return isinstance(recorded, str) and os.path.abspath(recorded) == os.path.abspath(path)
+    written before :func:`portable_path`) names ``path``, also through a linked folder (a sweep
+    that links a run made elsewhere reuses the evaluations made there)."""
+    return isinstance(recorded, str) and os.path.realpath(recorded) == os.path.realpath(path)
