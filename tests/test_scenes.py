@@ -118,6 +118,11 @@ def test_unknown_rig():
         make_rig("stereo")
 
 
+def _aabb_gap(a, b) -> float:
+    """Gap in x-y between two axis-aligned bounding boxes ``(low, high)``, metres (negative: overlap)."""
+    return float(np.max(np.maximum(b[0][:2] - a[1][:2], a[0][:2] - b[1][:2])))
+
+
 def test_packed_scenes_are_seeded_and_put_neighbours_in_contact():
     from sb3_pushgrasp.sim.scenes import PACKED_GAP
     from sb3_pushgrasp.sim.simulator import Simulator
@@ -130,10 +135,7 @@ def test_packed_scenes_are_seeded_and_put_neighbours_in_contact():
         assert len(names) == 10
         boxes = [sim.aabb(name) for name in names]
     # Most objects' bounding boxes come within 1 mm of another's (they touch).
-    def gap(a, b) -> float:
-        return float(np.max(np.maximum(b[0][:2] - a[1][:2], a[0][:2] - b[1][:2])))
-
-    touching = sum(any(gap(box, other) <= max(PACKED_GAP, 0.001) for other in boxes if other is not box) for box in boxes)
+    touching = sum(any(_aabb_gap(box, other) <= max(PACKED_GAP, 0.001) for other in boxes if other is not box) for box in boxes)
     assert touching >= 8, touching
 
 
@@ -191,8 +193,7 @@ def test_table_i_scenes_build_every_shape_in_their_arrangement(arrangement):
             names = build_scene(sim, spec)
             assert len(names) == 6, (arrangement, seed)
             boxes = [sim.aabb(name) for name in names]
-        nearest = [min(float(np.max(np.maximum(b[0][:2] - a[1][:2], a[0][:2] - b[1][:2])))
-                       for b in boxes if b is not a) for a in boxes]
+        nearest = [min(_aabb_gap(a, b) for b in boxes if b is not a) for a in boxes]
         if arrangement == "scattered":
             assert min(nearest) > 0.005, nearest  # apart: room for a finger on every side
         else:

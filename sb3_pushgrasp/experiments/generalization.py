@@ -37,13 +37,17 @@ def schedule(novel_per_scene: int, appearances: int) -> list[list[str]]:
     return [slots[k * novel_per_scene:(k + 1) * novel_per_scene] for k in range(scenes)]
 
 
+def _check_arrangement(arrangement: str) -> None:
+    if arrangement not in ARRANGEMENTS:
+        raise ValueError(f"arrangement must be one of {', '.join(ARRANGEMENTS)}, got {arrangement!r}")
+
+
 def table_scene(rng: np.random.Generator, shapes: list[str], arrangement: str = "scattered") -> SceneSpec:
     """One Table I scene: exactly ``shapes``, in random order, laid out by ``arrangement``."""
     from sb3_pushgrasp.sim.scenes import gathering_scene, packed_scene, scattered_scene
     from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS
 
-    if arrangement not in ARRANGEMENTS:
-        raise ValueError(f"arrangement must be one of {', '.join(ARRANGEMENTS)}, got {arrangement!r}")
+    _check_arrangement(arrangement)
     if arrangement == "scattered":
         return scattered_scene(rng, shapes)
     ordered = [shapes[int(k)] for k in rng.permutation(len(shapes))]
@@ -72,8 +76,7 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
 
     if appearances < 1:
         raise ValueError(f"appearances must be >= 1, got {appearances}")
-    if arrangement not in ARRANGEMENTS:
-        raise ValueError(f"arrangement must be one of {', '.join(ARRANGEMENTS)}, got {arrangement!r}")
+    _check_arrangement(arrangement)  # before the env and the model load
     env_id, kwargs = env_settings(model_path, None, None, env_overrides)
     env = make_env(env_id, kwargs)
     rng = np.random.default_rng(seed + EVAL_SEED_OFFSET)
