@@ -92,16 +92,24 @@ def test_rl_zoo_dqn_sampler_net_arch_is_rejected_clearly():
 
 
 def test_the_results_configs_are_the_zoo_configs_with_precision_pinned():
-    """The grid's fast_fp32.yml and the pilot's design C (beside.yml, linked into the grid as the
-    method's seeds 0 and 1) must train what the fast zoo config trains, in fp32."""
+    """The grids train what the fast zoo config trains, in fp32: the paper's methods as the zoo's
+    (franka_hand/fast_fp32.yml; blend_fp32.yml the same on the blend of scenes), the project's
+    method as the zoo's (C + F: blend_fp32.yml, the pilot's packed_blend.yml); franka_hand's entry
+    for it is design C, the pilot's beside.yml."""
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
-    zoo = yaml.safe_load((root / "zoo_configs" / "pushgrasp_dqn_fast.yml").read_text())
-    grid = yaml.safe_load((root / "docs" / "results" / "franka_hand" / "fast_fp32.yml").read_text())
-    pilot_c = yaml.safe_load((root / "docs" / "results" / "pilot_gain" / "beside.yml").read_text())
-    assert set(grid) == set(zoo)
-    for env_id, entry in zoo.items():
-        pinned = {**entry, "policy_kwargs": {**entry["policy_kwargs"], "precision": "fp32"}}
-        assert grid[env_id] == pinned, env_id
-    assert pilot_c["PushGraspGain-v0"] == grid["PushGraspGain-v0"]
+    results = Path(__file__).resolve().parents[1] / "docs" / "results"
+    read = lambda path: yaml.safe_load((results / path).read_text())  # noqa: E731
+    zoo = yaml.safe_load((results.parents[1] / "zoo_configs" / "pushgrasp_dqn_fast.yml").read_text())
+    grid, blend = read("franka_hand/fast_fp32.yml"), read("blend/blend_fp32.yml")
+    assert set(grid) == set(blend) == set(zoo)
+    fp32 = lambda entry: {**entry, "policy_kwargs": {**entry["policy_kwargs"], "precision": "fp32"}}  # noqa: E731
+    pinned = {env_id: fp32(entry) for env_id, entry in zoo.items()}
+    on_blend = lambda entry: {**entry, "env_kwargs": {**entry["env_kwargs"], "scenario": "random:3,packed:1"}}  # noqa: E731
+    for env_id in ("PushGrasp-v0", "PushGraspSingleView-v0", "GraspOnly-v0", "PushGraspSingleReward-v0"):
+        assert grid[env_id] == pinned[env_id], env_id
+        assert blend[env_id] == on_blend(pinned[env_id]), env_id
+    method = "PushGraspGain-v0"
+    assert blend[method] == pinned[method] == read("pilot_gain/packed_blend.yml")[method]
+    assert pinned[method] == on_blend(grid[method])
+    assert grid[method] == read("pilot_gain/beside.yml")[method]

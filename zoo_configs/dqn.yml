@@ -26,7 +26,13 @@ PushGraspSingleView-v0: *dqn
 GraspOnly-v0: *dqn
 PushGraspSingleReward-v0: *dqn
 # The project's method (docs/design.md §6a): pushes paid only for a gain in graspability, and a push
-# that gained nothing learnt with no future value. gamma 0.5 as VPG's until the pilot (issue 28) chooses.
+# that gained nothing learnt with no future value; gamma 0.5 (VPG's) and one training scene in four
+# packed, as the PushGraspDQN configs (plain DQN has no exploration option: its epsilon picks any pixel).
 PushGraspGain-v0:
   <<: *dqn
   gamma: 0.5
+  env_kwargs:
+    heightmap_size: 112
+    camera_image_size: [320, 240]
+    num_rotations: 16
+    scenario: "random:3,packed:1"

@@ -32,8 +32,14 @@ GraspOnly-v0: *fast
 PushGraspSingleReward-v0: *fast
 # The project's method (docs/design.md §6a): pushes paid only for a gain in graspability, and a push
 # that gained nothing learnt with no future value; gamma 0.5 (VPG's). Exploration "beside": the
-# pilot's design C (issue 28), chosen on training-time figures over 2 seeds (docs/results.md).
+# pilot's design C (issue 28), chosen on training-time figures over 2 seeds; one training scene in
+# four packed: aid F, kept by the pilot's rule over 2 seeds (docs/results.md).
 PushGraspGain-v0:
   <<: *fast
   gamma: 0.5
   exploration: beside
+  env_kwargs:
+    heightmap_size: 112
+    camera_image_size: [320, 240]
+    num_rotations: 16
+    scenario: "random:3,packed:1"
