@@ -185,8 +185,10 @@ def test_piecewise_custom_bands_and_change_reward():
 def test_info_keys_and_change_ratio(tmp_path):
     env, (_, _, _, _, info) = grasp_lone_cube(tmp_path, rotation=0)
     expected = {"primitive", "rotation", "pixel", "position", "executed", "grasp_success", "grasped_shape",
-                "change_ratio", "changed_pixels", "num_objects", "objects_remaining", "objects_grasped", "objects_out"}
+                "grasped_object", "target_object", "change_ratio", "changed_pixels", "num_objects",
+                "objects_remaining", "objects_grasped", "objects_out"}
     assert expected <= set(info)
+    assert info["target_object"] == info["grasped_object"] == "00_cube"
     assert info["change_ratio"] == 1.0  # the only object left: every occupied pixel changed
     assert info["position"][2] == pytest.approx(0.01, abs=0.004)  # 4 cm cube: 3 cm below its top
     env.close()
@@ -262,4 +264,18 @@ def test_codec_splits_and_joins_numpy_and_torch_arrays_as_it_decodes():
 def test_module_prefixed_id_imports_the_package():
     env = gym.make("sb3_pushgrasp:PushGrasp-v0", **TINY)
     assert isinstance(env.unwrapped, PushGraspEnv) and env.unwrapped.codec.num_rotations == 4
+    env.close()
+
+
+def test_target_object_is_the_top_object_under_the_action(tmp_path):
+    scene = tmp_path / "stack.txt"
+    scene.write_text("cube 0.5 0.0 0 0\ncube 0.5 0.0 drop 0\ncylinder 0.6 0.1 0 0\n")
+    env = PushGraspEnv(scenario=str(scene), **TINY)
+    env.reset(seed=0)
+    assert env.world.object_under(0.5, 0.0) == "01_cube"  # the upper cube of the stack
+    assert env.world.object_under(0.6, 0.1) == "02_cylinder"
+    assert env.world.object_under(0.4, -0.15) is None  # bare table
+    row, col = env.world.grid.world_to_pixel(0.4, -0.15)
+    _, _, _, _, info = env.step(env.codec.encode("push", 0, int(row), int(col)))
+    assert info["target_object"] is None and info["grasped_object"] is None
     env.close()

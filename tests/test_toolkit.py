@@ -178,8 +178,12 @@ def test_generalization_and_ablation_commands(tmp_path, capsys):
                  "--arrangement", "gathering"]) == 0
     table = json.loads(out.read_text())
     assert table.pop("arrangement") == "gathering"
-    activity = table.pop("activity")
-    assert set(table) == set(activity) == {"1U+5K", "3U+3K", "5U+1K"}
+    activity, aims = table.pop("activity"), table.pop("aims")
+    assert set(table) == set(activity) == set(aims) == {"1U+5K", "3U+3K", "5U+1K"}
+    for group, shapes in aims.items():  # the strict count: never above the lenient one
+        for shape, aimed in shapes.items():
+            assert aimed["first_held"] <= min(aimed["held"], table[group][shape][0]) and aimed["held"] <= aimed["attempts"]
+        assert sum(aimed["attempts"] for aimed in shapes.values()) <= activity[group]["grasps"]
     for counts in table.values():
         assert {shape: n for shape, (_, n) in counts.items()} == {"triangle": 2, "semicircle": 2, "cylinder": 2}
         assert all(0 <= k <= n for k, n in counts.values())
@@ -191,6 +195,7 @@ def test_generalization_and_ablation_commands(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "| 1U+5K (paper, our method) | 11/30 | 14/30 | 17/30 |" in printed
     assert "| Test group | scenes | actions per scene | pushes | grasps | objects lost |" in printed
+    assert "| Test group | shape | held at the first grasp aimed at it |" in printed
 
     full = tmp_path / "full.yml"
     entries = yaml.safe_load(open(config))
@@ -225,6 +230,27 @@ def test_schedule_gives_each_novel_shape_its_appearances():
         flat = [shape for scene in scenes for shape in scene]
         assert {s: flat.count(s) for s in set(flat)} == {"triangle": 30, "semicircle": 30, "cylinder": 30}
         assert all(len(scene) <= per_scene for scene in scenes)
+
+
+def test_aims_count_each_grasp_at_a_novel_object_and_only_the_first_as_first():
+    from sb3_pushgrasp.experiments.generalization import NOVEL, _count_aim, format_aims
+
+    def grasp(target, held=None):
+        return {"primitive": "grasp", "target_object": target, "grasp_success": held is not None, "grasped_object": held}
+
+    steps = [grasp("00_triangle"), grasp("00_triangle", "00_triangle"),  # held at the second try
+             grasp("01_cylinder", "02_cube"),  # aimed at the cylinder, held its neighbour
+             {"primitive": "push", "target_object": "01_cylinder"}, grasp("02_cube", "02_cube"), grasp(None),
+             grasp("03_cylinder", "03_cylinder"), grasp("03_cylinder")]  # the last one is not a first try
+    aimed, tried = {shape: {"attempts": 0, "held": 0, "first_held": 0} for shape in NOVEL}, set()
+    for info in steps:
+        _count_aim(aimed, tried, info)
+    assert aimed == {"triangle": {"attempts": 2, "held": 1, "first_held": 0},
+                     "semicircle": {"attempts": 0, "held": 0, "first_held": 0},
+                     "cylinder": {"attempts": 3, "held": 1, "first_held": 1}}
+    table = {"3U+3K": {"triangle": [1, 1], "semicircle": [0, 1], "cylinder": [2, 2]}}
+    printed = format_aims({"3U+3K": aimed}, table)
+    assert "| 3U+3K | cylinder | 1/2 | 3 | 1 | 33 % |" in printed and "| 3U+3K | semicircle | 0/1 | 0 | 0 | - |" in printed
 
 
 def test_learning_speed_finds_the_first_full_window_at_the_threshold(tmp_path):

@@ -72,17 +72,21 @@ def evaluate_command(args: argparse.Namespace) -> int:
 def generalization_command(args: argparse.Namespace) -> int:
     import json
 
-    from sb3_pushgrasp.experiments.generalization import format_activity, format_generalization, generalization
+    from sb3_pushgrasp.experiments.generalization import (format_activity, format_aims, format_generalization,
+                                                          generalization)
 
     activity: dict[str, dict[str, int]] = {}
+    aims: dict[str, dict[str, dict[str, int]]] = {}
     table = generalization(_model_path(args.model), args.appearances, args.seed, progress=True, activity=activity,
-                           arrangement=args.arrangement)
+                           arrangement=args.arrangement, aims=aims)
     print(format_generalization(table))
+    print()
+    print(format_aims(aims, table))
     print()
     print(format_activity(activity))
     if args.output:
         with open(args.output, "w", encoding="utf-8") as handle:
-            json.dump({**table, "arrangement": args.arrangement, "activity": activity}, handle, indent=2)
+            json.dump({**table, "arrangement": args.arrangement, "activity": activity, "aims": aims}, handle, indent=2)
     return 0
 
 

@@ -128,8 +128,9 @@ def build_parser() -> argparse.ArgumentParser:
     general.add_argument("--arrangement", default="scattered", choices=ARRANGEMENTS,
                          help="how the six objects lie: apart (the default), in one cluster 2 mm apart, or in "
                               "groups 0.5 mm apart (the challenging arrangements)")
-    general.add_argument("--output", help="also write the counts, the arrangement, and under 'activity' each "
-                         "group's actions, pushes, grasps and objects lost, to this JSON file")
+    general.add_argument("--output", help="also write the counts, the arrangement, under 'aims' the grasps aimed "
+                         "at each novel shape (held, and held at the first grasp aimed at the object), and under "
+                         "'activity' each group's actions, pushes, grasps and objects lost, to this JSON file")
     general.set_defaults(handler=handlers.generalization_command)
 
     ablation = command("ablation", "the paper's Fig. 5: four methods, one budget")

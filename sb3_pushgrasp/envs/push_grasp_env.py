@@ -18,6 +18,7 @@ from sb3_pushgrasp.actions import ActionCodec, DecodedAction
 from sb3_pushgrasp.sim.cameras import CameraConfig
 from sb3_pushgrasp.sim.catalogue import resolve_object_set
 from sb3_pushgrasp.sim.contact import ContactModel
+from sb3_pushgrasp.sim.placement import object_shape
 from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z
 from sb3_pushgrasp.sim.scene_families import generate_scene
 from sb3_pushgrasp.sim.scene_spec import SceneSpec
@@ -162,6 +163,7 @@ class PushGraspEnv(gym.Env):
         decoded = self.codec.decode(action)  # ValueError before anything changes
         before = self._heightmap
         position = self.target_position(decoded)
+        target = self.world.object_under(position[0], position[1])
         outcome = self._execute(decoded, position)
         success, out_now = outcome.grasp_success, len(outcome.objects_out)
         self._out += out_now
@@ -178,7 +180,9 @@ class PushGraspEnv(gym.Env):
             "position": position,
             "executed": outcome.executed,
             "grasp_success": success,
-            "grasped_shape": self._shape_of(outcome.grasped_object),
+            "grasped_shape": object_shape(outcome.grasped_object),
+            "grasped_object": outcome.grasped_object,
+            "target_object": target,
             "change_ratio": ratio,
             "changed_pixels": changed,
             "objects_out_step": out_now,
@@ -260,9 +264,6 @@ class PushGraspEnv(gym.Env):
         occupied = int(np.count_nonzero(before > OCCUPIED_HEIGHT))
         ratio = 0.0 if occupied == 0 else min(1.0, changed / occupied)
         return changed, ratio
-
-    def _shape_of(self, name: str | None) -> str | None:
-        return None if name is None else name.split("_", 1)[1]
 
     def _counts(self) -> dict[str, int]:
         return {

@@ -19,8 +19,8 @@ import numpy as np
 if TYPE_CHECKING:
     from sb3_pushgrasp.sim.scene_spec import SceneSpec
 
-__all__ = ["ARRANGEMENTS", "GROUPS", "NOVEL", "PAPER_TABLE", "format_activity", "format_generalization", "generalization",
-           "schedule", "table_scene"]
+__all__ = ["ARRANGEMENTS", "GROUPS", "NOVEL", "PAPER_TABLE", "format_activity", "format_aims", "format_generalization",
+           "generalization", "schedule", "table_scene"]
 
 NOVEL = ("triangle", "semicircle", "cylinder")
 GROUPS = ((1, 5), (3, 3), (5, 1))
@@ -58,8 +58,10 @@ def table_scene(rng: np.random.Generator, shapes: list[str], arrangement: str = 
 def generalization(model_path: str, appearances: int = 30, seed: int = 0,
                    env_overrides: dict[str, Any] | None = None, progress: bool = False,
                    activity: dict[str, dict[str, int]] | None = None, memory: bool = True,
-                   arrangement: str = "scattered") -> dict[str, dict[str, list[int]]]:
-    """``{group: {shape: [successes, appearances]}}`` for every group of the paper.
+                   arrangement: str = "scattered",
+                   aims: dict[str, dict[str, dict[str, int]]] | None = None) -> dict[str, dict[str, list[int]]]:
+    """``{group: {shape: [successes, appearances]}}`` for every group of the paper: novel objects
+    grasped before their scene ended.
 
     :param progress: print a line per scene.
     :param memory: act through a :class:`~sb3_pushgrasp.experiments.failure_memory.FailureMemory` (the
@@ -68,6 +70,10 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
         "objects_out"}}``, totals over the group's scenes: how the scenes were spent, which the
         paper's table does not show.
     :param arrangement: how each scene's six objects are laid out (:data:`ARRANGEMENTS`).
+    :param aims: if given, filled with ``{group: {shape: {"attempts", "held", "first_held"}}}``, the
+        grasps aimed at the shape's objects (the object under the grasp pixel, info
+        ``target_object``), those that held the object aimed at, and the objects held by the first
+        grasp aimed at them: a stricter count than grasped at all (:func:`format_aims`).
     """
     from sb3_pushgrasp.experiments.evaluate import EVAL_SEED_OFFSET, env_settings, load_model
     from sb3_pushgrasp.experiments.train import make_env
@@ -89,6 +95,7 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
             group = f"{novel_count}U+{known_count}K"
             counts = {shape: [0, 0] for shape in NOVEL}
             spent = {"scenes": 0, "actions": 0, "pushes": 0, "grasps": 0, "objects_out": 0}
+            aimed = {shape: {"attempts": 0, "held": 0, "first_held": 0} for shape in NOVEL}
             scenes = schedule(novel_count, appearances)
             for index, novel_shapes in enumerate(scenes):
                 shapes = novel_shapes + [known[int(k)] for k in rng.integers(len(known), size=known_count)]
@@ -96,29 +103,69 @@ def generalization(model_path: str, appearances: int = 30, seed: int = 0,
                 act.reset()
                 for shape in novel_shapes:
                     counts[shape][1] += 1
-                for _ in range(1000):  # bounded; the env truncates much earlier
-                    obs, _, terminated, truncated, info = env.step(act(obs))
-                    if info["grasp_success"] and info["grasped_shape"] in counts:
-                        counts[info["grasped_shape"]][0] += 1
-                    _count_action(spent, info)
-                    if terminated or truncated:
-                        break
-                spent["scenes"] += 1
-                spent["objects_out"] += int(info["objects_out"])
+                _play_scene(env, act, obs, counts, spent, aimed)
                 if progress:
                     found = ", ".join(f"{shape} {k}/{n}" for shape, (k, n) in counts.items())
                     print(f"{group} scene {index + 1}/{len(scenes)}: novel shapes grasped so far {found}", flush=True)
             table[group] = counts
             if activity is not None:
                 activity[group] = spent
+            if aims is not None:
+                aims[group] = aimed
     finally:
         env.close()
     return table
 
 
+def _play_scene(env: Any, act: Any, obs: Any, counts: dict[str, list[int]], spent: dict[str, int],
+                aimed: dict[str, dict[str, int]]) -> None:
+    """Play one scene greedily until the env ends it, adding to ``counts``, ``spent`` and ``aimed``."""
+    tried: set[str] = set()  # objects a grasp has aimed at in this scene
+    for _ in range(1000):  # bounded; the env truncates much earlier
+        obs, _, terminated, truncated, info = env.step(act(obs))
+        if info["grasp_success"] and info["grasped_shape"] in counts:
+            counts[info["grasped_shape"]][0] += 1
+        _count_action(spent, info)
+        _count_aim(aimed, tried, info)
+        if terminated or truncated:
+            break
+    spent["scenes"] += 1
+    spent["objects_out"] += int(info["objects_out"])
+
+
 def _count_action(spent: dict[str, int], info: dict[str, Any]) -> None:
     spent["actions"] += 1
     spent["pushes" if info["primitive"] == "push" else "grasps"] += 1
+
+
+def _count_aim(aimed: dict[str, dict[str, int]], tried: set[str], info: dict[str, Any]) -> None:
+    """Count a grasp aimed at a novel object: held or not, and whether it was the first at it."""
+    from sb3_pushgrasp.sim.placement import object_shape
+
+    target = info.get("target_object")
+    shape = object_shape(target)
+    if info["primitive"] != "grasp" or shape not in aimed:
+        return
+    held = int(bool(info["grasp_success"]) and info["grasped_object"] == target)
+    aimed[shape]["attempts"] += 1
+    aimed[shape]["held"] += held
+    if target not in tried:
+        tried.add(target)
+        aimed[shape]["first_held"] += held
+
+
+def format_aims(aims: dict[str, dict[str, dict[str, int]]], table: dict[str, dict[str, list[int]]]) -> str:
+    """Markdown table per group and shape: objects held by the first grasp aimed at them (of the
+    appearances), and all grasps aimed at the shape's objects with those that held (per attempt)."""
+    lines = ["| Test group | shape | held at the first grasp aimed at it | grasps aimed at it | held | per grasp |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for group, shapes in aims.items():
+        for shape in NOVEL:
+            counted, appearances = shapes[shape], table[group][shape][1]
+            rate = f"{100 * counted['held'] / counted['attempts']:.0f} %" if counted["attempts"] else "-"
+            lines.append(f"| {group} | {shape} | {counted['first_held']}/{appearances} | {counted['attempts']} "
+                         f"| {counted['held']} | {rate} |")
+    return "\n".join(lines)
 
 
 def format_activity(activity: dict[str, dict[str, int]]) -> str:

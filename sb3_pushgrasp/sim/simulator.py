@@ -193,6 +193,22 @@ class Simulator:
                 top = max(top, hit[3][2])
         return top
 
+    def object_below(self, x: float, y: float, top: float, bottom: float, max_bodies: int = 4) -> str | None:
+        """Name of the first scene object that a vertical ray at ``(x, y)`` meets going down from
+        ``top`` to ``bottom`` (metres), through at most ``max_bodies`` other bodies (the arm); None
+        where it meets the table or nothing first."""
+        names = {body: name for name, body in self._bodies.items()}
+        z = top
+        for _ in range(max_bodies):
+            body, _, _, position, _ = self.client.rayTest([x, y, z], [x, y, bottom])[0]
+            name = names.get(body)
+            if name in self._objects:
+                return name
+            if body < 0 or name == self.TABLE_NAME:
+                return None
+            z = position[2] - 1e-4  # on through the other body
+        return None
+
     # -- visuals --------------------------------------------------------------------------------
     def add_visual_quad(self, corners: Sequence[Sequence[float]], rgba: Sequence[float]) -> int:
         """A visual-only flat quad (no collision, no mass) with world corners in counter-clockwise

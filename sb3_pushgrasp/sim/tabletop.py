@@ -119,6 +119,11 @@ class Tabletop:
         """Names of the objects on the table, in placement order."""
         return self.sim.object_names
 
+    def object_under(self, x: float, y: float) -> str | None:
+        """Name of the object seen from straight above world ``(x, y)`` (metres): the top one where
+        objects lie on each other; None over bare table."""
+        return self.sim.object_below(x, y, self.bounds.z[1], self.bounds.z[0] - 0.01)
+
     def snapshot(self, camera: CameraConfig) -> np.ndarray:
         """RGB ``(H, W, 3)`` uint8 of the whole table and the arm from ``camera`` (a picture for people)."""
         return capture(self.sim, camera).rgb
