@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 
+import numpy as np
 import yaml
 
 from sb3_pushgrasp.cli import main
@@ -46,6 +47,7 @@ def test_sweep_two_methods_two_seeds_on_local_ray(tmp_path, capsys):
     assert "push + grasp > grasp only" in summary["improvement"]
     assert "| PushGrasp-v0 | 2 | random (2) |" in (runs / "sweep.md").read_text()
     assert "push + grasp > grasp only" in summary["improvement_completion"]
+    assert "push + grasp > grasp only" in summary["improvement_per_family"]["random"]["completion"]
     assert (runs / "sweep.png").exists()
     assert "| PushGrasp-v0 | random |" in out and "| PushGrasp-v0 | 0 of 2 | 6 [6, 6] |" in out  # budget: never at 80 %
     # The tables again from the finished runs alone: nothing retrained, nothing re-evaluated.
@@ -124,3 +126,22 @@ def test_steps_to_80_and_60_percent_count_the_budget_where_never_reached(tmp_pat
                    "grasp_success": (0, 0, 0), "completion": (0, 0, 0), "action_efficiency": (0, 0, 0)}}
     assert "| m | 1 of 2 | 250 [200, 300] |" in format_sweep({"table": table, "improvement": {}})
     assert "| 2 of 2 | 200 [200, 200] |" in format_sweep({"table": table, "improvement": {}})
+
+
+def test_comparisons_family_by_family_read_each_methods_own_column():
+    from sb3_pushgrasp.experiments.sweep import _improvement_per_family, format_sweep
+
+    # The project's method ahead of grasp only on challenging scenes, behind on random ones; the
+    # methods list their families in different orders, and "covering" only one of them has.
+    ours = np.array([[0.9, 0.2, 0.5], [0.8, 0.3, 0.5], [0.95, 0.25, 0.5]])  # challenging, random, covering
+    theirs = np.array([[0.6, 0.5], [0.7, 0.4], [0.65, 0.45]])  # random, challenging
+    table = {"PushGraspGain-v0": {"families": ["challenging", "random", "covering"]},
+             "GraspOnly-v0": {"families": ["random", "challenging"]}}
+    scores = {metric: {"PushGraspGain-v0": ours, "GraspOnly-v0": theirs} for metric in ("grasp_success", "completion")}
+    per_family = _improvement_per_family(scores, table, reps=200)
+    assert set(per_family) == {"challenging", "random"}
+    label = "project's method > grasp only"
+    assert per_family["challenging"]["completion"][label][0] == 1.0
+    assert per_family["random"]["grasp_success"][label][0] == 0.0
+    printed = format_sweep({"table": {}, "improvement": {}, "improvement_per_family": per_family})
+    assert f"| {label} | challenging | 1.000 [1.000, 1.000] | 1.000 [1.000, 1.000] |" in printed

@@ -231,7 +231,25 @@ def _aggregate(results: list[dict[str, Any]], reps: int) -> dict[str, Any]:
     # Grasp success (the paper's metric) counts only the grasps tried: a policy that mostly pushes
     # and grasps rarely can score well on it while clearing nothing, so completion is compared too.
     completion = probabilities_of_improvement(scores["completion"], reps=reps) if scores["completion"] else {}
-    return {"runs": results, "table": table, "improvement": improvement, "improvement_completion": completion}
+    return {"runs": results, "table": table, "improvement": improvement, "improvement_completion": completion,
+            "improvement_per_family": _improvement_per_family(scores, table, reps)}
+
+
+def _improvement_per_family(scores: dict[str, dict[str, np.ndarray]], table: dict[str, dict[str, Any]],
+                            reps: int) -> dict[str, dict[str, dict[str, tuple[float, float, float]]]]:
+    """``{family: {metric: {comparison: (P, low, high)}}}`` on grasp success and completion, over the
+    runs of each family that every method was evaluated on (one task: the family)."""
+    from sb3_pushgrasp.experiments.stats import probabilities_of_improvement
+
+    shared = set.intersection(*(set(row["families"]) for row in table.values())) if table else set()
+    result: dict[str, dict[str, dict[str, tuple[float, float, float]]]] = {}
+    for family in sorted(shared):
+        result[family] = {}
+        for metric in ("grasp_success", "completion"):
+            columns = {method: values[:, [table[method]["families"].index(family)]]
+                       for method, values in scores[metric].items()}
+            result[family][metric] = probabilities_of_improvement(columns, reps=reps)
+    return result
 
 
 def _convergence(runs: list[dict[str, Any]], reps: int) -> dict[str, Any]:
@@ -306,11 +324,25 @@ def format_sweep(summary: dict[str, Any]) -> str:
         lines += [f"| {label} | {format_interval(value, percent=False)} | "
                   f"{format_interval(completion[label], percent=False) if label in completion else '—'} |"
                   for label, value in summary["improvement"].items()]
+    lines += _per_family_lines(summary.get("improvement_per_family", {}))
     for pending in summary.get("pending", []):
         lines.append(f"\nnot finished: {pending['env_id']} seed {pending['seed']} ({pending['log_dir']})")
     for failure in summary.get("failed", []):
         lines.append(f"\nFAILED {failure['env_id']} seed {failure['seed']}: {failure['error']}")
     return "\n".join(lines)
+
+
+def _per_family_lines(per_family: dict[str, dict[str, dict[str, Any]]]) -> list[str]:
+    """Markdown rows: the comparisons family by family (absent from sweep.json files before 2026-12-21)."""
+    from sb3_pushgrasp.experiments.stats import format_interval
+
+    rows = [f"| {label} | {family} | {format_interval(value, percent=False)} | "
+            f"{format_interval(metrics['completion'][label], percent=False) if label in metrics['completion'] else '—'} |"
+            for family, metrics in per_family.items() for label, value in metrics["grasp_success"].items()]
+    if not rows:
+        return []
+    return ["", "| comparison | family | probability of improvement [95 % CI]: grasp success | completion |",
+            "| --- | --- | --- | --- |", *rows]
 
 
 def report(methods: Sequence[str], seeds: Sequence[int], log_dir: str = os.path.join("runs", "sweep"),
