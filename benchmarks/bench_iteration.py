@@ -11,6 +11,8 @@ simulation of the sampling.
 Run: ``python benchmarks/bench_iteration.py --profile fast`` or ``--profile paper`` (each takes the
 config entry of ``zoo_configs/pushgrasp_dqn_<profile>.yml``; ImageNet weights are not loaded, which
 changes no timing). ``--device cuda`` times a GPU. Prints the median of each part and of the total.
+``--glibc-malloc`` times it with glibc's malloc at its defaults (the commands call ``keep_heap()``);
+``perf stat -e page-faults`` in front counts what that costs.
 """
 
 from __future__ import annotations
@@ -144,9 +146,14 @@ def main() -> None:
                         help="also time model.learn of this many steps after --buffered transitions (default: 0)")
     parser.add_argument("--env-process", action="store_true",
                         help="with --learn-steps: time it also with the env in a worker process (the overlapped step)")
+    parser.add_argument("--glibc-malloc", action="store_true",
+                        help="leave glibc's malloc at its defaults (the commands set keep_heap(): freed memory stays mapped)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    device = torch.cuda.get_device_name() if args.device.startswith("cuda") else f"CPU, {args.threads} threads"
+    from sb3_pushgrasp.allocator import keep_heap
+
+    heap = "glibc defaults" if args.glibc_malloc else ("heap kept" if keep_heap() else "keep_heap unavailable")
+    device = torch.cuda.get_device_name() if args.device.startswith("cuda") else f"CPU, {args.threads} threads, {heap}"
     precision = args.precision or "the config's precision"
     result = bench_iteration(args.profile, args.iterations, args.warmup, args.device, args.buffered, args.precision)
     reused = result.pop("reused")

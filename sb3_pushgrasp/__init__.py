@@ -23,6 +23,7 @@ _PUBLIC = {
     "PushGraspEnv": "sb3_pushgrasp.envs.push_grasp_env",
     "PushGraspPolicy": "sb3_pushgrasp.policies.policy",
     "PushGraspQNetwork": "sb3_pushgrasp.policies.q_network",
+    "keep_heap": "sb3_pushgrasp.allocator",
 }
 __all__ = [*_PUBLIC, "__version__"]
 

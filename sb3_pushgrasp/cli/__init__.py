@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 
+from sb3_pushgrasp.allocator import keep_heap
 from sb3_pushgrasp.cli.commands import UsageError
 from sb3_pushgrasp.cli.parser import DESCRIPTIONS, build_parser
 from sb3_pushgrasp.cli.reference import markdown_commands
@@ -27,6 +28,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if argv[:1] == ["zoo"] and argv[1:2] not in (["-h"], ["--help"]):
         argv = ["zoo", "--", *argv[1:]]  # every later argument belongs to RL-Zoo
     args = build_parser().parse_args(argv)
+    keep_heap()  # every command that trains or plays runs faster; no result changes
     try:
         return int(args.handler(args))
     except Exception as error:

@@ -59,9 +59,11 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     from sb3_pushgrasp.experiments.ablation import train_or_reuse
     from sb3_pushgrasp.experiments.config import default_config_path, load_config
     from sb3_pushgrasp.experiments.evaluate import evaluate
+    from sb3_pushgrasp.allocator import keep_heap
     from sb3_pushgrasp.experiments.train import resolve_profile
 
     torch.set_num_threads(spec.threads)
+    keep_heap()
     profile = resolve_profile(spec.profile)
     config = spec.config_path or str(default_config_path(profile))
     budget = int(spec.timesteps if spec.timesteps is not None else load_config(config, spec.env_id).n_timesteps)
