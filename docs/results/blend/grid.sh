@@ -4,7 +4,7 @@
 # way (blend_fp32.yml beside this script; 3000 actions), each evaluated on random, covering and
 # gathering scenes (50 episodes each), the challenging suite (60) and the lone cube. Runs go to
 # runs/blend/<env id>/seed_<s>; after every stage their small files are copied next to this script
-# (collect.py) with the report (sweep.md). Restartable: finished runs and evaluations are reused,
+# (collect.py) with the training figures (figures.py) and the report (sweep.md). Restartable: finished runs and evaluations are reused,
 # checkpointed runs resumed. From the repository root:
 #   nohup nice -n 5 docs/results/blend/grid.sh [STAGE ...] > runs/blend.log 2>&1 &
 # Stages (default: all, in this order):
@@ -33,9 +33,10 @@ link_pilot() {  # aid F's seed 0 as the method's seed 0
     fi
     mkdir -p "$RUNS/PushGraspGain-v0" && ln -s "$(realpath "$source")" "$RUNS/PushGraspGain-v0/seed_0"
 }
-finish_stage() {  # lone cube, copies, report
+finish_stage() {  # lone cube, copies, training figures, report
     docs/results/new_physics/lone_cube.sh "$RUNS"
     .venv/bin/python docs/results/new_physics/collect.py "$RUNS" "$HERE" > /dev/null
+    .venv/bin/python "$HERE/figures.py" > /dev/null
     .venv/bin/sb3-pushgrasp sweep $COMMON --methods $ALL --seeds 0 1 2 3 4 --report-only > /dev/null \
         && cp "$RUNS/sweep.md" "$HERE/sweep.md"
 }
