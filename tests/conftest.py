@@ -7,9 +7,11 @@ import os
 import pytest
 import torch
 
+from sb3_pushgrasp.allocator import keep_heap
 from sb3_pushgrasp.sim.tabletop import Tabletop
 
 SMALL_IMAGE = (320, 240)
+keep_heap()  # as the commands do: the tests train and play as users' runs do
 
 if os.environ.get("PYTEST_XDIST_WORKER"):
     # pytest-xdist runs one worker per core (pyproject's addopts): one torch thread each, so the

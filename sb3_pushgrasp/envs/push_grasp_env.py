@@ -18,10 +18,9 @@ from sb3_pushgrasp.actions import ActionCodec, DecodedAction
 from sb3_pushgrasp.sim.cameras import CameraConfig
 from sb3_pushgrasp.sim.catalogue import resolve_object_set
 from sb3_pushgrasp.sim.contact import ContactModel
-from sb3_pushgrasp.sim.placement import object_shape
 from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z
 from sb3_pushgrasp.sim.scene_families import generate_scene
-from sb3_pushgrasp.sim.scene_spec import SceneSpec
+from sb3_pushgrasp.sim.scene_spec import SceneSpec, object_shape
 from sb3_pushgrasp.sim.simulator import display_problem
 from sb3_pushgrasp.sim.tabletop import ActionOutcome, Tabletop
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, Heightmap, WorkspaceBounds

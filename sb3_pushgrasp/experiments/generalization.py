@@ -140,7 +140,7 @@ def _count_action(spent: dict[str, int], info: dict[str, Any]) -> None:
 
 def _count_aim(aimed: dict[str, dict[str, int]], tried: set[str], info: dict[str, Any]) -> None:
     """Count a grasp aimed at a novel object: held or not, and whether it was the first at it."""
-    from sb3_pushgrasp.sim.placement import object_shape
+    from sb3_pushgrasp.sim.scene_spec import object_shape
 
     target = info.get("target_object")
     shape = object_shape(target)

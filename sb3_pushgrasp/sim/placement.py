@@ -14,7 +14,7 @@ from sb3_pushgrasp.sim.scene_spec import DroppedObject, ObjectSpec, SceneBuild, 
 from sb3_pushgrasp.sim.simulator import Simulator
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
 
-__all__ = ["DROP_GAP", "build_scene", "object_shape", "place_scene", "placement_problem", "remove_objects_outside"]
+__all__ = ["DROP_GAP", "build_scene", "place_scene", "placement_problem", "remove_objects_outside"]
 
 DROP_GAP = 0.004  # metres between a dropped object and what it lands on
 
@@ -41,11 +41,6 @@ def _place(sim: Simulator, spec: ObjectSpec, name: str, contact: ContactModel) -
 def _object_name(index: int, shape: str) -> str:
     stem = os.path.splitext(os.path.basename(shape))[0] if is_object_file(shape) else shape
     return f"{index:02d}_{stem}"
-
-
-def object_shape(name: str | None) -> str | None:
-    """The catalogue shape (or object file stem) of a placed object's name (``"03_cube"`` -> ``"cube"``)."""
-    return None if name is None else name.split("_", 1)[1]
 
 
 def remove_objects_outside(sim: Simulator, bounds: WorkspaceBounds) -> list[str]:

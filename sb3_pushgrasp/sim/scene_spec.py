@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from sb3_pushgrasp.sim.catalogue import ALL_SHAPES
 
-__all__ = ["DroppedObject", "ObjectSpec", "SceneBuild", "SceneSpec"]
+__all__ = ["DroppedObject", "ObjectSpec", "SceneBuild", "SceneSpec", "object_shape"]
 
 
 @dataclass(frozen=True)
@@ -70,3 +70,9 @@ class SceneSpec:
     def count(self, novel: bool) -> int:
         """How many objects are catalogue shapes of the novel (True) or known (False) set."""
         return sum(1 for o in self.objects if o.shape in ALL_SHAPES and ALL_SHAPES[o.shape].novel == novel)
+
+
+def object_shape(name: str | None) -> str | None:
+    """The catalogue shape (or object file stem) in a placed object's name, ``"<index>_<shape>"``
+    as placement gives them (``"03_cube"`` -> ``"cube"``)."""
+    return None if name is None else name.split("_", 1)[1]
