@@ -4,8 +4,9 @@
 # way (blend_fp32.yml beside this script; 3000 actions), each evaluated on random, covering and
 # gathering scenes (50 episodes each), the challenging suite (60) and the lone cube. Runs go to
 # runs/blend/<env id>/seed_<s>; after every stage their small files are copied next to this script
-# (collect.py) with the training figures (figures.py) and the report (sweep.md). Restartable: finished runs and evaluations are reused,
-# checkpointed runs resumed. From the repository root:
+# (collect.py) with the training figures (figures.py) and the report (sweep.md). Restartable:
+# finished runs and evaluations are reused, checkpointed runs resumed, and on a fresh checkout the
+# runs whose model.zip is committed here are restored first. From the repository root:
 #   nohup nice -n 5 docs/results/blend/grid.sh [STAGE ...] > runs/blend.log 2>&1 &
 # Stages (default: all, in this order):
 #   method     PushGraspGain-v0 seeds 0-2; seed 0 is pilot aid F's seed 0 (its model is in git under
@@ -33,6 +34,19 @@ link_pilot() {  # aid F's seed 0 as the method's seed 0
     fi
     mkdir -p "$RUNS/PushGraspGain-v0" && ln -s "$(realpath "$source")" "$RUNS/PushGraspGain-v0/seed_0"
 }
+restore_committed() {  # a fresh checkout: runs whose model is committed here come back into $RUNS, with
+    # their files and the evaluations of that very model (touched: newer than the model, so reused)
+    local model run
+    for model in "$HERE"/*/seed_*/model.zip; do
+        [ -f "$model" ] || continue
+        run="$RUNS/${model#"$HERE"/}" && run="${run%/model.zip}"
+        [ -e "$run/model.zip" ] && continue
+        mkdir -p "$run" && cp "$model" "$(dirname "$model")"/{actions.csv,monitor.csv,run.json} "$run/"
+        for found in "$(dirname "$model")"/evaluation_*.json; do
+            [ -f "$found" ] && cp "$found" "$run/" && touch "$run/$(basename "$found")"
+        done
+    done
+}
 finish_stage() {  # lone cube, copies, training figures, report
     docs/results/new_physics/lone_cube.sh "$RUNS"
     .venv/bin/python docs/results/new_physics/collect.py "$RUNS" "$HERE" > /dev/null
@@ -53,6 +67,7 @@ stage() {
     esac && finish_stage
 }
 while pgrep -f "sb3-pushgrasp (sweep|train|evaluate)|pilot_gain/pilot.sh" > /dev/null; do sleep 60; done  # the machine to itself
+restore_committed
 stages=("$@")
 [ ${#stages[@]} -eq 0 ] && stages=(method grasponly paper more report)
 for name in "${stages[@]}"; do stage "$name" || exit 1; done
