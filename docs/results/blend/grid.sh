@@ -22,29 +22,25 @@ PILOT=docs/results/pilot_gain/F/seed_0
 COMMON="--profile fast --config $HERE/blend_fp32.yml --episodes 50 --scenarios random covering gathering challenging --num-cpus 2 --cpus-per-run 1 --log-dir $RUNS --progress-seconds 300"
 ALL="PushGraspGain-v0 GraspOnly-v0 PushGrasp-v0 PushGraspSingleView-v0 PushGraspSingleReward-v0"
 
-link_pilot() {  # aid F's seed 0 as the method's seed 0
+restore_run() {  # FILES EVALUATIONS RUN: a committed model and its files into RUN, with the evaluations
+    # of that very model collected in EVALUATIONS (touched: newer than the model, so reused)
+    mkdir -p "$3" && cp "$1"/{model.zip,actions.csv,monitor.csv,run.json} "$3/"
+    for found in "$2"/evaluation_*.json; do
+        [ -f "$found" ] && cp "$found" "$3/" && touch "$3/$(basename "$found")"
+    done
+}
+link_pilot() {  # aid F's seed 0 as the method's seed 0 (restored from git on a fresh checkout)
     local source=runs/pilot_gain/F/seed_0
     [ -e "$RUNS/PushGraspGain-v0/seed_0" ] && return
-    if [ ! -f "$source/model.zip" ]; then  # a fresh checkout: the committed model and files, and the
-        # evaluations of that very model collected here (touched: newer than the model, so reused)
-        mkdir -p "$source" && cp "$PILOT"/{model.zip,actions.csv,monitor.csv,run.json} "$source/"
-        for found in "$HERE"/PushGraspGain-v0/seed_0/evaluation_*.json; do
-            [ -f "$found" ] && cp "$found" "$source/" && touch "$source/$(basename "$found")"
-        done
-    fi
+    [ -f "$source/model.zip" ] || restore_run "$PILOT" "$HERE/PushGraspGain-v0/seed_0" "$source"
     mkdir -p "$RUNS/PushGraspGain-v0" && ln -s "$(realpath "$source")" "$RUNS/PushGraspGain-v0/seed_0"
 }
-restore_committed() {  # a fresh checkout: runs whose model is committed here come back into $RUNS, with
-    # their files and the evaluations of that very model (touched: newer than the model, so reused)
+restore_committed() {  # a fresh checkout: runs whose model is committed here come back into $RUNS
     local model run
     for model in "$HERE"/*/seed_*/model.zip; do
         [ -f "$model" ] || continue
         run="$RUNS/${model#"$HERE"/}" && run="${run%/model.zip}"
-        [ -e "$run/model.zip" ] && continue
-        mkdir -p "$run" && cp "$model" "$(dirname "$model")"/{actions.csv,monitor.csv,run.json} "$run/"
-        for found in "$(dirname "$model")"/evaluation_*.json; do
-            [ -f "$found" ] && cp "$found" "$run/" && touch "$run/$(basename "$found")"
-        done
+        [ -e "$run/model.zip" ] || restore_run "$(dirname "$model")" "$(dirname "$model")" "$run"
     done
 }
 finish_stage() {  # lone cube, copies, training figures, report
