@@ -56,10 +56,10 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     """Train (or reuse, or resume) one run and evaluate it on every scene family; runs in a Ray worker."""
     import torch
 
+    from sb3_pushgrasp.allocator import keep_heap
     from sb3_pushgrasp.experiments.ablation import train_or_reuse
     from sb3_pushgrasp.experiments.config import default_config_path, load_config
     from sb3_pushgrasp.experiments.evaluate import evaluate
-    from sb3_pushgrasp.allocator import keep_heap
     from sb3_pushgrasp.experiments.train import resolve_profile
 
     torch.set_num_threads(spec.threads)
@@ -323,8 +323,7 @@ def format_sweep(summary: dict[str, Any]) -> str:
         completion = summary.get("improvement_completion", {})
         lines += ["", "| comparison | probability of improvement [95 % CI]: grasp success | completion |",
                   "| --- | --- | --- |"]
-        lines += [f"| {label} | {format_interval(value, percent=False)} | "
-                  f"{format_interval(completion[label], percent=False) if label in completion else '—'} |"
+        lines += [f"| {label} | {_comparison_cells(label, value, completion)} |"
                   for label, value in summary["improvement"].items()]
     lines += _per_family_lines(summary.get("improvement_per_family", {}))
     for pending in summary.get("pending", []):
@@ -334,12 +333,17 @@ def format_sweep(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _per_family_lines(per_family: dict[str, dict[str, dict[str, Any]]]) -> list[str]:
-    """Markdown rows: the comparisons family by family (absent from sweep.json files before 2026-12-21)."""
+def _comparison_cells(label: str, grasp_success: Any, completion: dict[str, Any]) -> str:
+    """``P [low, high] | P [low, high]`` of one comparison on grasp success and completion ('—' where absent)."""
     from sb3_pushgrasp.experiments.stats import format_interval
 
-    rows = [f"| {label} | {family} | {format_interval(value, percent=False)} | "
-            f"{format_interval(metrics['completion'][label], percent=False) if label in metrics['completion'] else '—'} |"
+    other = format_interval(completion[label], percent=False) if label in completion else "—"
+    return f"{format_interval(grasp_success, percent=False)} | {other}"
+
+
+def _per_family_lines(per_family: dict[str, dict[str, dict[str, Any]]]) -> list[str]:
+    """Markdown rows: the comparisons family by family (absent from sweep.json files before 2026-12-21)."""
+    rows = [f"| {label} | {family} | {_comparison_cells(label, value, metrics['completion'])} |"
             for family, metrics in per_family.items() for label, value in metrics["grasp_success"].items()]
     if not rows:
         return []
