@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from sb3_pushgrasp.experiments.stats import (
+    call_improvement,
     format_interval,
     interval_estimates,
     mean_curve_band,
@@ -67,3 +68,13 @@ def test_intervals_are_reproducible_and_independent_of_the_other_methods():
     pair = {"PushGrasp-v0": scores["a"], "GraspOnly-v0": rng.uniform(size=(3, 4))}
     assert probabilities_of_improvement(pair, reps=500) == probabilities_of_improvement(pair, reps=500)
     assert (np.random.get_state()[1] == state).all()  # the global generator is put back
+
+
+def test_an_improvement_is_called_only_when_its_interval_leaves_one_half():
+    assert call_improvement((0.8, 0.6, 0.95), runs=3) == "holds"
+    assert call_improvement((0.2, 0.05, 0.4), runs=3) == "reversed"
+    # the half towards 0.5 is 0.2 wide, the effect 0.1: the width must halve, so 4 times the seeds
+    assert call_improvement((0.6, 0.4, 0.8), runs=3) == "not called: about 12 seeds per method would call it at this effect"
+    assert call_improvement((0.4, 0.2, 0.6), runs=5).startswith("not called: about 20 seeds")
+    assert call_improvement((0.5, 0.3, 0.7), runs=3).startswith("not called: no difference in 3 seeds")
+    assert call_improvement((1.0, 1.0, 1.0), runs=1).startswith("not called: 1 run per method")

@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["COMPARISONS", "PAPER_COMPARISONS", "PROJECT_COMPARISONS", "format_interval", "interval_estimates",
-           "mean_curve_band", "probabilities_of_improvement"]
+__all__ = ["COMPARISONS", "PAPER_COMPARISONS", "PROJECT_COMPARISONS", "call_improvement", "format_interval",
+           "interval_estimates", "mean_curve_band", "probabilities_of_improvement"]
 
 # The paper's three claims: (better method, compared with)
 PAPER_COMPARISONS = (
@@ -96,6 +96,26 @@ def probabilities_of_improvement(scores: Mapping[str, np.ndarray], pairs: tuple[
         bounds = np.asarray(interval[label]).reshape(-1)
         results[label] = (float(estimate[label]), float(bounds[0]), float(bounds[1]))
     return results
+
+
+def call_improvement(estimate: tuple[float, float, float], runs: int) -> str:
+    """Whether a probability of improvement ``(P, low, high)`` over ``runs`` seeds per method calls its
+    comparison: ``"holds"`` (interval above 0.5), ``"reversed"`` (below), or, where it straddles 0.5,
+    how many seeds per method would call it if the effect stayed as measured (the interval's half
+    towards 0.5 shrinks as 1/sqrt(seeds)). Fewer than 2 runs call nothing (the interval is one point)."""
+    value, low, high = estimate
+    if runs < 2:
+        return f"not called: {runs} run per method, the interval needs 2 or more"
+    if low > 0.5:
+        return "holds"
+    if high < 0.5:
+        return "reversed"
+    effect = abs(value - 0.5)
+    if effect < 1e-9:
+        return f"not called: no difference in {runs} seeds, more seeds would not call it at this effect"
+    spread = value - low if value > 0.5 else high - value
+    needed = int(np.ceil(runs * (spread / effect) ** 2 - 1e-9))  # less float noise
+    return f"not called: about {max(needed, runs + 1)} seeds per method would call it at this effect"
 
 
 def mean_curve_band(curves: list[tuple[np.ndarray, np.ndarray]], grid: np.ndarray, reps: int = DEFAULT_REPS,

@@ -4,7 +4,8 @@
 # way (blend_fp32.yml beside this script; 3000 actions), each evaluated on random, covering and
 # gathering scenes (50 episodes each), the challenging suite (60) and the lone cube. Runs go to
 # runs/blend/<env id>/seed_<s>; after every stage their small files are copied next to this script
-# (collect.py) with the training figures (figures.py) and the report (sweep.md). Restartable:
+# (collect.py) with the training figures (figures.py), the report (sweep.md) and issue 29's calls
+# (claims.py). Restartable:
 # finished runs and evaluations are reused, checkpointed runs resumed, and on a fresh checkout the
 # runs whose model.zip is committed here are restored first. From the repository root:
 #   nohup nice -n 5 docs/results/blend/grid.sh [STAGE ...] > runs/blend.log 2>&1 &
@@ -47,6 +48,7 @@ finish_stage() {  # lone cube, copies, training figures, report
     docs/results/new_physics/lone_cube.sh "$RUNS"
     .venv/bin/python docs/results/new_physics/collect.py "$RUNS" "$HERE" > /dev/null
     .venv/bin/python "$HERE/figures.py" > /dev/null
+    .venv/bin/python "$HERE/claims.py" > /dev/null
     .venv/bin/sb3-pushgrasp sweep $COMMON --methods $ALL --seeds 0 1 2 3 4 --report-only > /dev/null \
         && cp "$RUNS/sweep.md" "$HERE/sweep.md"
 }

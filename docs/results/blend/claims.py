@@ -1,0 +1,120 @@
+"""Issue 29's calls: the paper's three claims and the project's method against the paper's rows, from
+the collected run files of this folder; writes claims.md.
+
+    .venv/bin/python docs/results/blend/claims.py [docs/results/blend]
+
+Reads ``<env id>/seed_<s>/evaluation_<family>.json`` and ``actions.csv`` (as collect.py copies them).
+For each comparison of :data:`~sb3_pushgrasp.experiments.stats.COMPARISONS`, on grasp success and on
+completion, over the four evaluated families and over the challenging suite alone: the probability
+of improvement [95 % CI] over the seeds both methods have, and its call
+(:func:`~sb3_pushgrasp.experiments.stats.call_improvement`). Then the paper's speed claim: the first
+training step at 80 % (and 60 %) rolling grasp success per method, IQM over seeds (a run that never
+got there counts as its budget), and the chance that piecewise gets there first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from sb3_pushgrasp.experiments.ablation import learning_speed
+from sb3_pushgrasp.experiments.stats import (
+    COMPARISONS,
+    call_improvement,
+    format_interval,
+    interval_estimates,
+    probabilities_of_improvement,
+)
+
+FAMILIES = ("random", "covering", "gathering", "challenging")
+METRICS = ("grasp_success", "completion")
+BUDGET = 3000  # actions per run (blend_fp32.yml)
+SPEED_PAIR = ("PushGrasp-v0", "PushGraspSingleReward-v0", "piecewise reaches it before single reward")
+
+
+def evaluated_runs(folder: Path, env_id: str) -> dict[int, dict[str, dict]]:
+    """``{seed: {family: evaluation}}`` of the runs of ``env_id`` evaluated on every family."""
+    runs = {}
+    for seed_dir in sorted((folder / env_id).glob("seed_*")):
+        files = {family: seed_dir / f"evaluation_{family}.json" for family in FAMILIES}
+        if all(path.is_file() for path in files.values()):
+            runs[int(seed_dir.name.removeprefix("seed_"))] = {
+                family: json.loads(path.read_text(encoding="utf-8")) for family, path in files.items()}
+    return runs
+
+
+def scores(runs: dict[int, dict[str, dict]], metric: str, families: tuple[str, ...]) -> np.ndarray:
+    """``(seeds, families)`` of one metric."""
+    return np.array([[runs[seed][family][metric] for family in families] for seed in sorted(runs)])
+
+
+def comparison_lines(folder: Path) -> list[str]:
+    lines = ["| comparison | scenes | seeds | grasp success: P [95 % CI] | call | completion: P [95 % CI] | call |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for better, other, label in COMPARISONS:
+        ours, theirs = evaluated_runs(folder, better), evaluated_runs(folder, other)
+        if not ours or not theirs:
+            lines.append(f"| {label} | — | {len(ours)} / {len(theirs)} | not evaluated | — | not evaluated | — |")
+            continue
+        runs = min(len(ours), len(theirs))
+        for scope, families in (("all four families", FAMILIES), ("challenging", ("challenging",))):
+            cells = []
+            for metric in METRICS:
+                pair = {better: scores(ours, metric, families), other: scores(theirs, metric, families)}
+                estimate = probabilities_of_improvement(pair, pairs=((better, other, label),))[label]
+                cells += [format_interval(estimate, percent=False), call_improvement(estimate, runs)]
+            lines.append(f"| {label} | {scope} | {len(ours)} / {len(theirs)} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def steps_to(folder: Path, env_id: str, threshold: float) -> dict[int, int | None]:
+    """``{seed: first step at threshold or None}`` from each collected run's actions.csv."""
+    return {int(run.name.removeprefix("seed_")): learning_speed(str(run), threshold=threshold)["steps_to_threshold"]
+            for run in sorted((folder / env_id).glob("seed_*")) if (run / "actions.csv").is_file()}
+
+
+def speed_lines(folder: Path) -> list[str]:
+    lines = ["| method | threshold | runs reaching it | first step (IQM [95 % CI]; budget where never) |",
+             "| --- | --- | --- | --- |"]
+    earlier = []
+    for threshold in (0.8, 0.6):
+        found = {env_id: steps_to(folder, env_id, threshold) for env_id in SPEED_PAIR[:2]}
+        for env_id, crossings in found.items():
+            if not crossings:
+                lines.append(f"| {env_id} | {threshold:.0%} | no runs | — |")
+                continue
+            steps = np.array([BUDGET if step is None else step for step in crossings.values()], dtype=float)
+            reached = sum(step is not None for step in crossings.values())
+            estimate = interval_estimates({env_id: steps})[env_id]
+            lines.append(f"| {env_id} | {threshold:.0%} | {reached} of {len(steps)} | "
+                         f"{format_interval(estimate, percent=False)} |")
+        if all(found.values()):  # fewer steps is better: compare budget minus steps
+            pair = {env_id: np.array([BUDGET - (BUDGET if s is None else s) for s in c.values()], dtype=float)
+                    for env_id, c in found.items()}
+            estimate = probabilities_of_improvement(pair, pairs=(SPEED_PAIR,))[SPEED_PAIR[2]]
+            runs = min(len(c) for c in found.values())
+            earlier.append(f"| {SPEED_PAIR[2]} | {threshold:.0%} | {format_interval(estimate, percent=False)} | "
+                           f"{call_improvement(estimate, runs)} |")
+    if earlier:
+        lines += ["", "| comparison | threshold | P [95 % CI] | call |", "| --- | --- | --- | --- |", *earlier]
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("folder", nargs="?", default=str(Path(__file__).resolve().parent))
+    folder = Path(parser.parse_args().folder)
+    lines = ["# Issue 29's calls", "", "Made by `claims.py` from the run files of this folder. P is the probability "
+             "that a run of the first method beats a run of the second on a scene family (ties half); a claim "
+             "holds where the whole interval is above 0.5.", "", *comparison_lines(folder), "",
+             "The paper's speed claim (rolling grasp success over 200 attempts during training):", "",
+             *speed_lines(folder)]
+    (folder / "claims.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
