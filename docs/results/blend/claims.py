@@ -29,7 +29,7 @@ from sb3_pushgrasp.experiments.stats import (
     probabilities_of_improvement,
 )
 
-FAMILIES = ("random", "covering", "gathering", "challenging")
+FAMILIES = ("challenging", "covering", "gathering", "random")  # the sweep's order: the same bootstrap draws
 METRICS = ("grasp_success", "completion")
 BUDGET = 3000  # actions per run (blend_fp32.yml)
 SPEED_PAIR = ("PushGrasp-v0", "PushGraspSingleReward-v0", "piecewise reaches it before single reward")
