@@ -28,7 +28,8 @@ import numpy as np
 
 from sb3_pushgrasp.experiments.paths import same_file_path
 
-__all__ = ["RunSpec", "episodes_per_scene", "finished_evaluation", "format_sweep", "report", "run_one", "sweep"]
+__all__ = ["RunSpec", "episodes_per_scene", "finished_evaluation", "format_sweep", "report", "run_budget", "run_one",
+           "sweep"]
 
 METRICS = ("grasp_success", "completion", "action_efficiency")
 MAX_POLLS = 1_000_000  # the driver's wait loop is bounded in polls (at 30 s each: about a year)
@@ -276,12 +277,12 @@ def _steps_to(runs: list[dict[str, Any]], speeds: list[dict[str, Any]], reps: in
     from sb3_pushgrasp.experiments.stats import interval_estimates
 
     crossings = [speed["steps_to_threshold"] for speed in speeds]
-    steps = [_budget(run["log_dir"]) if step is None else step for run, step in zip(runs, crossings, strict=True)]
+    steps = [run_budget(run["log_dir"]) if step is None else step for run, step in zip(runs, crossings, strict=True)]
     return {"steps": interval_estimates({"runs": np.array(steps, dtype=float)}, reps=reps)["runs"],
             "runs_reaching": sum(step is not None for step in crossings)}
 
 
-def _budget(log_dir: str) -> int:
+def run_budget(log_dir: str) -> int:
     """Actions a run was trained for (its run.json), or the rows of its actions.csv."""
     from sb3_pushgrasp.experiments.plot import read_actions
     from sb3_pushgrasp.experiments.train import read_run_file

@@ -28,10 +28,10 @@ from sb3_pushgrasp.experiments.stats import (
     interval_estimates,
     probabilities_of_improvement,
 )
+from sb3_pushgrasp.experiments.sweep import run_budget
 
 FAMILIES = ("challenging", "covering", "gathering", "random")  # the sweep's order: the same bootstrap draws
 METRICS = ("grasp_success", "completion")
-BUDGET = 3000  # actions per run (blend_fp32.yml)
 SPEED_PAIR = ("PushGrasp-v0", "PushGraspSingleReward-v0", "piecewise reaches it before single reward")
 
 
@@ -70,9 +70,11 @@ def comparison_lines(folder: Path) -> list[str]:
     return lines
 
 
-def steps_to(folder: Path, env_id: str, threshold: float) -> dict[int, int | None]:
-    """``{seed: first step at threshold or None}`` from each collected run's actions.csv."""
-    return {int(run.name.removeprefix("seed_")): learning_speed(str(run), threshold=threshold)["steps_to_threshold"]
+def steps_to(folder: Path, env_id: str, threshold: float) -> dict[int, tuple[int | None, int]]:
+    """``{seed: (first step at threshold or None, the run's budget)}`` from each collected run's
+    actions.csv and run.json."""
+    return {int(run.name.removeprefix("seed_")): (learning_speed(str(run), threshold=threshold)["steps_to_threshold"],
+                                                  run_budget(str(run)))
             for run in sorted((folder / env_id).glob("seed_*")) if (run / "actions.csv").is_file()}
 
 
@@ -86,13 +88,13 @@ def speed_lines(folder: Path) -> list[str]:
             if not crossings:
                 lines.append(f"| {env_id} | {threshold:.0%} | no runs | — |")
                 continue
-            steps = np.array([BUDGET if step is None else step for step in crossings.values()], dtype=float)
-            reached = sum(step is not None for step in crossings.values())
-            estimate = interval_estimates({env_id: steps})[env_id]
+            steps = np.array([budget if step is None else step for step, budget in crossings.values()], dtype=float)
+            reached = sum(step is not None for step, _ in crossings.values())
+            value, low, high = interval_estimates({env_id: steps})[env_id]
             lines.append(f"| {env_id} | {threshold:.0%} | {reached} of {len(steps)} | "
-                         f"{format_interval(estimate, percent=False)} |")
-        if all(found.values()):  # fewer steps is better: compare budget minus steps
-            pair = {env_id: np.array([BUDGET - (BUDGET if s is None else s) for s in c.values()], dtype=float)
+                         f"{value:.0f} [{low:.0f}, {high:.0f}] |")  # whole steps, as sweep.md writes them
+        if all(found.values()):  # fewer steps is better: compare the actions left of the budget
+            pair = {env_id: np.array([0 if step is None else budget - step for step, budget in c.values()], dtype=float)
                     for env_id, c in found.items()}
             estimate = probabilities_of_improvement(pair, pairs=(SPEED_PAIR,))[SPEED_PAIR[2]]
             runs = min(len(c) for c in found.values())
