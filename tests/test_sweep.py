@@ -57,7 +57,7 @@ def test_sweep_two_methods_two_seeds_on_local_ray(tmp_path, capsys):
     out = capsys.readouterr().out
     assert (runs / "PushGrasp-v0" / "seed_0" / "evaluation_random.json").stat().st_mtime_ns == evaluated_at
     assert "| GraspOnly-v0 | 2 | random (2) |" in out
-    assert f"not finished: PushGraspSingleView-v0 seed 1 ({runs / 'PushGraspSingleView-v0' / 'seed_1'})" in out
+    assert f"not finished: PushGraspSingleView-v0 seeds 0, 1 ({runs / 'PushGraspSingleView-v0'})" in out
     assert json.loads((runs / "sweep.json").read_text())["table"]["PushGrasp-v0"]["seeds"] == [0, 1]
 
 

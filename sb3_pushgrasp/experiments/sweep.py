@@ -327,8 +327,7 @@ def format_sweep(summary: dict[str, Any]) -> str:
         lines += [f"| {label} | {_comparison_cells(label, value, completion)} |"
                   for label, value in summary["improvement"].items()]
     lines += _per_family_lines(summary.get("improvement_per_family", {}))
-    for pending in summary.get("pending", []):
-        lines.append(f"\nnot finished: {pending['env_id']} seed {pending['seed']} ({pending['log_dir']})")
+    lines += _pending_lines(summary.get("pending", []))
     for failure in summary.get("failed", []):
         lines.append(f"\nFAILED {failure['env_id']} seed {failure['seed']}: {failure['error']}")
     return "\n".join(lines)
@@ -350,6 +349,15 @@ def _per_family_lines(per_family: dict[str, dict[str, dict[str, Any]]]) -> list[
         return []
     return ["", "| comparison | family | probability of improvement [95 % CI]: grasp success | completion |",
             "| --- | --- | --- | --- |", *rows]
+
+
+def _pending_lines(pending: list[dict[str, Any]]) -> list[str]:
+    """One line per method with its unfinished seeds and the folder that holds their runs."""
+    by_method: dict[str, list[dict[str, Any]]] = {}
+    for run in pending:
+        by_method.setdefault(run["env_id"], []).append(run)
+    return [f"\nnot finished: {env_id} seed{'s' if len(runs) > 1 else ''} {', '.join(str(r['seed']) for r in runs)}"
+            f" ({os.path.dirname(runs[0]['log_dir'])})" for env_id, runs in by_method.items()]
 
 
 def report(methods: Sequence[str], seeds: Sequence[int], log_dir: str = os.path.join("runs", "sweep"),
