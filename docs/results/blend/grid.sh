@@ -15,6 +15,8 @@
 #   grasponly  GraspOnly-v0 seeds 0-2 (issue 28's 30-point comparison)
 #   paper      the paper's other three methods, seeds 0-2
 #   more       seeds 3 and 4 of PushGrasp-v0 and GraspOnly-v0
+#   tableone   Table I (scattered, the paper's scenes, and packed) with the shipped model and with the
+#              best finished seed, by training metrics (sb3-pushgrasp ship), of PushGrasp-v0 and grasp only
 #   report     the tables of everything finished (sweep.md)
 cd "$(dirname "$0")/../../.."
 HERE=docs/results/blend
@@ -52,6 +54,27 @@ finish_stage() {  # lone cube, copies, training figures, report
     .venv/bin/sb3-pushgrasp sweep $COMMON --methods $ALL --seeds 0 1 2 3 4 --report-only > /dev/null \
         && cp "$RUNS/sweep.md" "$HERE/sweep.md"
 }
+best_seed() {  # ENV_ID: the seed that sb3-pushgrasp ship picks among the finished runs of ENV_ID
+    local pick=runs/blend_best/$1
+    mkdir -p "$pick" && .venv/bin/sb3-pushgrasp ship --env-id "$1" --output "$pick/model.zip" \
+        $(dirname "$RUNS/$1"/seed_*/model.zip) > /dev/null \
+        && .venv/bin/python -c "import json, sys; print(json.load(open(sys.argv[1]))['seed'])" "$pick/run.json"
+}
+table_one() {  # both arrangements for the shipped model and each method's best seed; finished tables kept
+    local arrangement infix env_id seed model output
+    for arrangement in scattered packed; do
+        infix=_ && [ "$arrangement" = packed ] && infix=_packed_
+        for env_id in shipped PushGrasp-v0 GraspOnly-v0; do
+            if [ "$env_id" = shipped ]; then model=sb3_pushgrasp/models/pushgrasp_fast.zip && output=shipped
+            else seed=$(best_seed "$env_id") || return 1
+                model=$RUNS/$env_id/seed_$seed/model.zip && output=${env_id}_seed_$seed; fi
+            output=$HERE/table_I$infix$output.json
+            [ "$output" -nt "$model" ] || .venv/bin/sb3-pushgrasp generalization --model "$model" \
+                --arrangement "$arrangement" --output "$output" > /dev/null || return 1
+        done
+    done
+    .venv/bin/python "$HERE/table_one.py" > /dev/null
+}
 stage() {
     case "$1" in
         # seeds 1 and 2 first: their training shares the machine with the evaluation of seed 0
@@ -60,12 +83,13 @@ stage() {
         paper) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 PushGraspSingleView-v0 \
                    PushGraspSingleReward-v0 --seeds 0 1 2 ;;
         more) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 GraspOnly-v0 --seeds 3 4 ;;
+        tableone) table_one ;;
         report) ;;
-        *) echo "unknown stage $1 (allowed: method grasponly paper more report)" >&2; return 1 ;;
+        *) echo "unknown stage $1 (allowed: method grasponly paper more tableone report)" >&2; return 1 ;;
     esac && finish_stage
 }
 while pgrep -f "sb3-pushgrasp (sweep|train|evaluate)|pilot_gain/pilot.sh" > /dev/null; do sleep 60; done  # the machine to itself
 restore_committed
 stages=("$@")
-[ ${#stages[@]} -eq 0 ] && stages=(method grasponly paper more report)
+[ ${#stages[@]} -eq 0 ] && stages=(method grasponly paper more tableone report)
 for name in "${stages[@]}"; do stage "$name" || exit 1; done
