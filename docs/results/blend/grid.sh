@@ -14,7 +14,8 @@
 #              docs/results/pilot_gain/F/seed_0), restored into runs/pilot_gain and linked, not retrained
 #   grasponly  GraspOnly-v0 seeds 0-2 (issue 28's 30-point comparison)
 #   paper      the paper's other three methods, seeds 0-2
-#   more       seeds 3 and 4 of PushGrasp-v0 and GraspOnly-v0
+#   more       seeds 3 and 4 of PushGrasp-v0, GraspOnly-v0 and the project's method (the calls against
+#              the method need its seeds as much as theirs)
 #   tableone   Table I (scattered, the paper's scenes, and packed) with the shipped model and with the
 #              best finished seed, by training metrics (sb3-pushgrasp ship), of PushGrasp-v0 and grasp only
 #   report     the tables of everything finished (sweep.md)
@@ -82,7 +83,8 @@ stage() {
         grasponly) .venv/bin/sb3-pushgrasp sweep $COMMON --methods GraspOnly-v0 --seeds 0 1 2 ;;
         paper) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 PushGraspSingleView-v0 \
                    PushGraspSingleReward-v0 --seeds 0 1 2 ;;
-        more) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 GraspOnly-v0 --seeds 3 4 ;;
+        more) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 GraspOnly-v0 PushGraspGain-v0 \
+                  --seeds 3 4 ;;
         tableone) table_one ;;
         report) ;;
         *) echo "unknown stage $1 (allowed: method grasponly paper more tableone report)" >&2; return 1 ;;
