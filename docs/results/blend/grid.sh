@@ -5,7 +5,7 @@
 # gathering scenes (50 episodes each), the challenging suite (60) and the lone cube. Runs go to
 # runs/blend/<env id>/seed_<s>; after every stage their small files are copied next to this script
 # (collect.py) with the training figures (figures.py), the report (sweep.md) and issue 29's calls
-# (claims.py). Restartable:
+# (claims.py), and the tables of docs/paper_claims.md refreshed (document.py). Restartable:
 # finished runs and evaluations are reused, checkpointed runs resumed, and on a fresh checkout the
 # runs whose model.zip is committed here are restored first. From the repository root:
 #   nohup nice -n 5 docs/results/blend/grid.sh [STAGE ...] > runs/blend.log 2>&1 &
@@ -54,6 +54,7 @@ finish_stage() {  # lone cube, copies, training figures, report
     .venv/bin/python "$HERE/claims.py" > /dev/null
     .venv/bin/sb3-pushgrasp sweep $COMMON --methods $ALL --seeds 0 1 2 3 4 --report-only > /dev/null \
         && cp "$RUNS/sweep.md" "$HERE/sweep.md"
+    .venv/bin/python "$HERE/document.py"  # the tables of docs/paper_claims.md
 }
 best_seed() {  # ENV_ID: the seed that sb3-pushgrasp ship picks among the finished runs of ENV_ID
     local pick=runs/blend_best/$1
