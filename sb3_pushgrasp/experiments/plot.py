@@ -52,7 +52,7 @@ def plot_runs(log_dirs: Sequence[str], output: str, window: int = 200, labels: S
         curves = [grasp_curve(read_actions(folder), window) for folder in folders]
         colour = label_colour(label, colours)
         if len(curves) == 1:
-            _single_curve(axis, *curves[0], label, window, colour)
+            _single_curve(axis, *curves[0], f"{label} (1 seed)" if labels else label, window, colour)
         else:
             _band(axis, curves, f"{label} ({len(curves)} seeds)", window, colour)
     axis.plot([], [], color="0.4", lw=0.8, ls=":", label=f"fewer than {window} attempts so far")
