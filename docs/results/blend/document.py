@@ -15,16 +15,12 @@ import re
 import sys
 from pathlib import Path
 
+from claims import FAMILIES  # the scripts beside this one: the same families and methods
+from figures import METHODS, run_folders
+
 HERE = Path(__file__).resolve().parent
 DOCUMENT = HERE.parents[1] / "paper_claims.md"
-METHODS = ("PushGraspGain-v0", "PushGrasp-v0", "PushGraspSingleView-v0", "PushGraspSingleReward-v0", "GraspOnly-v0")
-FAMILIES = ("random", "covering", "gathering", "challenging", "lone_cube")
 PLANNED = {"PushGraspGain-v0": 5, "PushGrasp-v0": 5, "GraspOnly-v0": 5}  # the others: 3
-
-
-def seeds_of(env_id: str, root: Path) -> list[Path]:
-    """The run folders of ``env_id`` under ``root``, by seed."""
-    return sorted(root.glob(f"{env_id}/seed_*"), key=lambda p: int(p.name.removeprefix("seed_")))
 
 
 def _seed_list(runs: list[Path]) -> str:
@@ -36,9 +32,11 @@ def grid_table(root: Path) -> str:
     lone cube, the seeds planned, and the commits whose code trained them."""
     lines = ["| method | seeds trained | evaluated on every family | seeds planned | trained by commit |",
              "| --- | --- | --- | --- | --- |"]
+    runs = run_folders(root)  # the trained ones: with their actions.csv
     for env_id in METHODS:
-        trained = [run for run in seeds_of(env_id, root) if (run / "actions.csv").is_file()]
-        evaluated = [run for run in trained if all((run / f"evaluation_{f}.json").is_file() for f in FAMILIES)]
+        trained = [run for method, run in runs if method == env_id]
+        evaluated = [run for run in trained
+                     if all((run / f"evaluation_{family}.json").is_file() for family in (*FAMILIES, "lone_cube"))]
         commits = sorted({json.loads((run / "run.json").read_text())["code"]["commit"][:7]
                           for run in trained if (run / "run.json").is_file()})
         lines.append(f"| {env_id} | {_seed_list(trained)} | {_seed_list(evaluated)} | "

@@ -56,11 +56,9 @@ finish_stage() {  # lone cube, copies, training figures, report
         && cp "$RUNS/sweep.md" "$HERE/sweep.md"
     .venv/bin/python "$HERE/document.py"  # the tables of docs/paper_claims.md
 }
-best_seed() {  # ENV_ID: the seed that sb3-pushgrasp ship picks among the finished runs of ENV_ID
-    local pick=runs/blend_best/$1
-    mkdir -p "$pick" && .venv/bin/sb3-pushgrasp ship --env-id "$1" --output "$pick/model.zip" \
-        $(dirname "$RUNS/$1"/seed_*/model.zip) > /dev/null \
-        && .venv/bin/python -c "import json, sys; print(json.load(open(sys.argv[1]))['seed'])" "$pick/run.json"
+best_seed() {  # ENV_ID: the seed that sb3-pushgrasp ship would pick among the finished runs of ENV_ID
+    .venv/bin/python -c "import sys; from sb3_pushgrasp.experiments.ship import choose_run
+print(choose_run(sys.argv[2:], sys.argv[1])[0]['seed'])" "$1" $(dirname "$RUNS/$1"/seed_*/model.zip)
 }
 table_one() {  # both arrangements for the shipped model and each method's best seed; finished tables kept
     local arrangement infix env_id seed model output

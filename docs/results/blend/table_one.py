@@ -11,10 +11,9 @@ import json
 import sys
 from pathlib import Path
 
+from sb3_pushgrasp.experiments.generalization import NOVEL, PAPER_TABLE
+
 HERE = Path(__file__).resolve().parent
-SHAPES = ("triangle", "semicircle", "cylinder")
-GROUPS = ("1U+5K", "3U+3K", "5U+1K")
-PAPER = {"1U+5K": (11, 14, 17), "3U+3K": (6, 10, 14), "5U+1K": (5, 6, 12)}  # the paper's Table I, of 30
 
 
 def model_name(path: Path) -> str:
@@ -41,8 +40,8 @@ def rows(path: Path) -> list[str]:
     table = json.loads(path.read_text(encoding="utf-8"))
     name, arrangement = model_name(path), table.get("arrangement", "scattered")
     return [f"| {name} | {arrangement} | {group} | "
-            + " | ".join(cell(table[group][shape], table["aims"][group][shape]) for shape in SHAPES) + " |"
-            for group in GROUPS]
+            + " | ".join(cell(table[group][shape], table["aims"][group][shape]) for shape in NOVEL) + " |"
+            for group in PAPER_TABLE]
 
 
 def main(root: Path) -> str:
@@ -57,7 +56,7 @@ def main(root: Path) -> str:
              "| model | arrangement | test group | triangle | semicircle | cylinder |",
              "| --- | --- | --- | --- | --- | --- |"]
     lines += [f"| the paper's method (its Table I) | scattered | {group} | " + " | ".join(f"{n}/30" for n in counts) + " |"
-              for group, counts in PAPER.items()]
+              for group, counts in PAPER_TABLE.items()]
     for path in files:
         lines += rows(path)
     text = "\n".join(lines) + "\n"
