@@ -15,12 +15,12 @@ got there counts as its budget), and the chance that piecewise gets there first.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
 from sb3_pushgrasp.experiments.ablation import learning_speed
+from sb3_pushgrasp.experiments.collected import evaluated_runs, run_seed, seed_folders
 from sb3_pushgrasp.experiments.stats import (
     COMPARISONS,
     call_improvement,
@@ -35,17 +35,6 @@ METRICS = ("grasp_success", "completion")
 SPEED_PAIR = ("PushGrasp-v0", "PushGraspSingleReward-v0", "piecewise reaches it before single reward")
 
 
-def evaluated_runs(folder: Path, env_id: str) -> dict[int, dict[str, dict]]:
-    """``{seed: {family: evaluation}}`` of the runs of ``env_id`` evaluated on every family."""
-    runs = {}
-    for seed_dir in sorted((folder / env_id).glob("seed_*")):
-        files = {family: seed_dir / f"evaluation_{family}.json" for family in FAMILIES}
-        if all(path.is_file() for path in files.values()):
-            runs[int(seed_dir.name.removeprefix("seed_"))] = {
-                family: json.loads(path.read_text(encoding="utf-8")) for family, path in files.items()}
-    return runs
-
-
 def scores(runs: dict[int, dict[str, dict]], metric: str, families: tuple[str, ...]) -> np.ndarray:
     """``(seeds, families)`` of one metric."""
     return np.array([[runs[seed][family][metric] for family in families] for seed in sorted(runs)])
@@ -55,7 +44,7 @@ def comparison_lines(folder: Path) -> list[str]:
     lines = ["| comparison | scenes | seeds | grasp success: P [95 % CI] | call | completion: P [95 % CI] | call |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
     for better, other, label in COMPARISONS:
-        ours, theirs = evaluated_runs(folder, better), evaluated_runs(folder, other)
+        ours, theirs = evaluated_runs(folder, better, FAMILIES), evaluated_runs(folder, other, FAMILIES)
         if not ours or not theirs:
             lines.append(f"| {label} | — | {len(ours)} / {len(theirs)} | not evaluated | — | not evaluated | — |")
             continue
@@ -73,9 +62,8 @@ def comparison_lines(folder: Path) -> list[str]:
 def steps_to(folder: Path, env_id: str, threshold: float) -> dict[int, tuple[int | None, int]]:
     """``{seed: (first step at threshold or None, the run's budget)}`` from each collected run's
     actions.csv and run.json."""
-    return {int(run.name.removeprefix("seed_")): (learning_speed(str(run), threshold=threshold)["steps_to_threshold"],
-                                                  run_budget(str(run)))
-            for run in sorted((folder / env_id).glob("seed_*")) if (run / "actions.csv").is_file()}
+    return {run_seed(run): (learning_speed(str(run), threshold=threshold)["steps_to_threshold"], run_budget(str(run)))
+            for run in seed_folders(folder, env_id, holding="actions.csv")}
 
 
 def speed_lines(folder: Path) -> list[str]:

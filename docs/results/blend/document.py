@@ -15,6 +15,8 @@ import re
 import sys
 from pathlib import Path
 
+from sb3_pushgrasp.experiments.collected import evaluated_runs, run_seed
+
 from claims import FAMILIES  # the scripts beside this one: the same families and methods
 from figures import METHODS, run_folders
 
@@ -35,8 +37,8 @@ def grid_table(root: Path) -> str:
     runs = run_folders(root)  # the trained ones: with their actions.csv
     for env_id in METHODS:
         trained = [run for method, run in runs if method == env_id]
-        evaluated = [run for run in trained
-                     if all((run / f"evaluation_{family}.json").is_file() for family in (*FAMILIES, "lone_cube"))]
+        complete = evaluated_runs(root, env_id, (*FAMILIES, "lone_cube"))
+        evaluated = [run for run in trained if run_seed(run) in complete]
         commits = sorted({json.loads((run / "run.json").read_text())["code"]["commit"][:7]
                           for run in trained if (run / "run.json").is_file()})
         lines.append(f"| {env_id} | {_seed_list(trained)} | {_seed_list(evaluated)} | "

@@ -15,6 +15,7 @@ import os
 import sys
 from pathlib import Path
 
+from sb3_pushgrasp.experiments.collected import seed_folders
 from sb3_pushgrasp.experiments.actions_table import format_run_summaries, plot_action_blocks
 from sb3_pushgrasp.experiments.plot import plot_runs
 
@@ -34,8 +35,7 @@ def run_folders(root: Path) -> list[tuple[str, Path]]:
     """``(env id, folder)`` of every collected run under ``root``, by method then seed."""
     found = []
     for env_id in METHODS:
-        seeds = sorted(root.glob(f"{env_id}/seed_*/actions.csv"), key=lambda p: int(p.parent.name.removeprefix("seed_")))
-        found += [(env_id, path.parent) for path in seeds]
+        found += [(env_id, folder) for folder in seed_folders(root, env_id, holding="actions.csv")]
     return found
 
 

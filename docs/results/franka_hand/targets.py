@@ -12,11 +12,11 @@ row per seed and family.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
+from sb3_pushgrasp.experiments.collected import evaluations
 from sb3_pushgrasp.experiments.stats import format_interval, interval_estimates
 
 METHOD, BASELINE = "PushGraspGain-v0", "GraspOnly-v0"
@@ -28,14 +28,6 @@ TARGETS = (  # (family, metric, at least)
 )
 MARGIN = 0.30  # the method's challenging completion above grasp only's
 LONE_CUBE_ACTIONS = 2
-
-
-def evaluations(folder: Path, env_id: str, family: str) -> dict[int, dict]:
-    """``{seed: evaluation}`` of every run of ``env_id`` with that family evaluated."""
-    found = {}
-    for path in sorted((folder / env_id).glob(f"seed_*/evaluation_{family}.json")):
-        found[int(path.parent.name.removeprefix("seed_"))] = json.loads(path.read_text(encoding="utf-8"))
-    return found
 
 
 def method_runs(folder: Path, family: str, seeds: list[int] | None) -> dict[int, dict]:

@@ -10,13 +10,12 @@ and the share of episodes that cleared the table.
 
 from __future__ import annotations
 
-import glob
-import json
 import os
 import sys
-from pathlib import Path
 
 import numpy as np
+
+from sb3_pushgrasp.experiments.collected import evaluations
 
 METHODS = ("PushGrasp-v0", "PushGraspSingleView-v0", "PushGraspSingleReward-v0", "GraspOnly-v0")
 FAMILIES = ("random", "covering", "gathering", "challenging")
@@ -24,13 +23,8 @@ FAMILIES = ("random", "covering", "gathering", "challenging")
 
 def episodes_of(folder: str, method: str, family: str) -> tuple[list[int], list[dict]]:
     """The seeds with an evaluation of ``family`` and all their per-episode records."""
-    seeds, episodes = [], []
-    pattern = os.path.join(folder, method, "seed_*", f"evaluation_{family}.json")
-    for path in sorted(glob.glob(pattern)):
-        run_folder = os.path.basename(os.path.dirname(path))  # seed_<s>: the training seed, whatever --seed the evaluation had
-        seeds.append(int(run_folder.removeprefix("seed_")))
-        episodes.extend(json.loads(Path(path).read_text(encoding="utf-8"))["per_episode"])
-    return seeds, episodes
+    found = evaluations(folder, method, family)  # by the run folder's seed, whatever --seed the evaluation had
+    return sorted(found), [episode for seed in sorted(found) for episode in found[seed]["per_episode"]]
 
 
 def count_row(method: str, family: str, seeds: list[int], episodes: list[dict]) -> str:
