@@ -77,4 +77,9 @@ def test_an_improvement_is_called_only_when_its_interval_leaves_one_half():
     assert call_improvement((0.6, 0.4, 0.8), runs=3) == "not called: about 12 seeds per method would call it at this effect"
     assert call_improvement((0.4, 0.2, 0.6), runs=5).startswith("not called: about 20 seeds")
     assert call_improvement((0.5, 0.3, 0.7), runs=3).startswith("not called: no difference in 3 seeds")
-    assert call_improvement((1.0, 1.0, 1.0), runs=1).startswith("not called: 1 run per method")
+    assert call_improvement((1.0, 1.0, 1.0), runs=1).startswith("not called: 1 run of one method")
+    # two runs: an interval, but too few resamples to call on
+    assert call_improvement((0.9, 0.7, 1.0), runs=2) == \
+        "not called yet: holds on 2 runs of one method, a call needs 3 of each"
+    assert call_improvement((0.1, 0.0, 0.3), runs=2).startswith("not called yet: reversed on 2 runs")
+    assert call_improvement((0.55, 0.45, 0.65), runs=2).startswith("not called: about 8 seeds")

@@ -352,7 +352,8 @@ def test_actions_table_counts_grasps_pushes_and_repeated_failures(tmp_path, caps
     assert f"| {tmp_path} | 6 | 2 | 50% | 50% | 50% | 2 | 50% | — |" in capsys.readouterr().out  # ends at 3 (1 of 3), 6
     import cv2
 
-    assert cv2.imread(str(tmp_path / "blocks.png")).shape == (400, 1100, 3)  # two panels, 11 x 4 in at 100 dpi
+    height, width, _ = cv2.imread(str(tmp_path / "blocks.png")).shape  # two panels, 11 x 4 in at 100 dpi,
+    assert 350 <= height <= 400 and width >= 1000  # cropped to what is drawn, the legend beside them
     with pytest.raises(ValueError, match="block must be >= 1"):
         action_blocks(rows, block=0)
     with pytest.raises(ValueError, match="labels must name every run: 2 labels for 1 runs"):

@@ -185,8 +185,9 @@ def plot_action_blocks(log_dirs: Sequence[str], output: str, block: int = 250,
         axis.set_ylim(0, 100)
         axis.grid(alpha=0.3)
         axis.set_title(f"{title} per {block} actions")
-    grasps.legend(loc="lower right", fontsize=8)  # the success lines run high, the bottom is empty
+    # beside the panels, not on them: a grid's runs fill the whole height of the success panel
+    grasps.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
     figure.tight_layout()
-    figure.savefig(output)
+    figure.savefig(output, bbox_inches="tight")
     plt.close(figure)
     return output

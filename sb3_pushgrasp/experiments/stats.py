@@ -30,6 +30,7 @@ PROJECT_COMPARISONS = (
 )
 COMPARISONS = PAPER_COMPARISONS + PROJECT_COMPARISONS
 DEFAULT_REPS = 2000  # bootstrap resamples: 95 % bounds stable to about 0.01 on scores in [0, 1]
+MIN_RUNS_TO_CALL = 3  # runs of each method before an interval calls a comparison
 
 
 def _bootstrap(library: Any, scores: Any, func: Any, seed: int, **kwargs: Any) -> tuple[Any, Any]:
@@ -99,23 +100,25 @@ def probabilities_of_improvement(scores: Mapping[str, np.ndarray], pairs: tuple[
 
 
 def call_improvement(estimate: tuple[float, float, float], runs: int) -> str:
-    """Whether a probability of improvement ``(P, low, high)`` over ``runs`` seeds per method calls its
-    comparison: ``"holds"`` (interval above 0.5), ``"reversed"`` (below), or, where it straddles 0.5,
-    how many seeds per method would call it if the effect stayed as measured (the interval's half
-    towards 0.5 shrinks as 1/sqrt(seeds)). Fewer than 2 runs call nothing (the interval is one point)."""
+    """Whether a probability of improvement ``(P, low, high)`` over ``runs`` seeds of the method with
+    fewer calls its comparison: ``"holds"`` (interval above 0.5), ``"reversed"`` (below), or, where
+    it straddles 0.5, how many seeds per method would call it if the effect stayed as measured (the
+    interval's half towards 0.5 shrinks as 1/sqrt(seeds)). Fewer than 2 runs give no interval (one
+    point); 2 runs give one but call nothing (a bootstrap over 2 runs has 3 distinct resamples):
+    a call needs :data:`MIN_RUNS_TO_CALL` of each."""
     value, low, high = estimate
     if runs < 2:
-        return f"not called: {runs} run per method, the interval needs 2 or more"
-    if low > 0.5:
-        return "holds"
-    if high < 0.5:
-        return "reversed"
+        return f"not called: {runs} run of one method, an interval needs 2 or more of each"
+    side = "holds" if low > 0.5 else "reversed" if high < 0.5 else None
+    if side is not None:
+        return side if runs >= MIN_RUNS_TO_CALL else \
+            f"not called yet: {side} on {runs} runs of one method, a call needs {MIN_RUNS_TO_CALL} of each"
     effect = abs(value - 0.5)
     if effect < 1e-9:
         return f"not called: no difference in {runs} seeds, more seeds would not call it at this effect"
     spread = value - low if value > 0.5 else high - value
     needed = int(np.ceil(runs * (spread / effect) ** 2 - 1e-9))  # less float noise
-    return f"not called: about {max(needed, runs + 1)} seeds per method would call it at this effect"
+    return f"not called: about {max(needed, runs + 1, MIN_RUNS_TO_CALL)} seeds per method would call it at this effect"
 
 
 def mean_curve_band(curves: list[tuple[np.ndarray, np.ndarray]], grid: np.ndarray, reps: int = DEFAULT_REPS,

@@ -99,7 +99,8 @@ def main() -> None:
     folder = Path(parser.parse_args().folder)
     lines = ["# Issue 29's calls", "", "Made by `claims.py` from the run files of this folder. P is the probability "
              "that a run of the first method beats a run of the second on a scene family (ties half); a claim "
-             "holds where the whole interval is above 0.5.", "", *comparison_lines(folder), "",
+             "holds where the whole interval is above 0.5 with 3 runs or more of each method (design §9).", "",
+             *comparison_lines(folder), "",
              "The paper's speed claim (rolling grasp success over 200 attempts during training):", "",
              *speed_lines(folder)]
     (folder / "claims.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
