@@ -4,6 +4,7 @@ replaced, the prose around the blocks is left as written. From the repository ro
 ``.venv/bin/python docs/results/blend/document.py`` (every stage of ``grid.sh`` runs it last).
 
 Blocks: ``grid`` (per method, the seeds trained and evaluated, and the commits that trained them),
+``runs`` (a row per evaluated run),
 ``sweep`` (``sweep.md`` without its list of unfinished runs), ``claims`` (``claims.md``'s tables),
 ``training`` (``training.md``) and ``table_one`` (``table_I.md``'s table).
 """
@@ -46,6 +47,29 @@ def grid_table(root: Path) -> str:
     return "\n".join(lines)
 
 
+def _percent(value: float) -> str:
+    return f"{100 * value:.1f} %"
+
+
+def runs_table(root: Path) -> str:
+    """Markdown: a row per run evaluated on every family and the lone cube: grasp success and
+    completion as the mean of the four families, the challenging suite's own, greedy pushes per
+    episode (mean of the families) and the lone cube's actions for its cubes."""
+    lines = ["| method | seed | grasp success (mean of 4 families) | completion (mean of 4) | challenging: grasp "
+             "success | challenging: completion | pushes per episode | lone cube: cubes held / actions |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for env_id in METHODS:
+        for seed, run in evaluated_runs(root, env_id, (*FAMILIES, "lone_cube")).items():
+            mean = {key: sum(run[family][key] for family in FAMILIES) / len(FAMILIES)
+                    for key in ("grasp_success", "completion", "pushes_per_episode")}
+            cube = run["lone_cube"]["per_episode"]
+            held, actions = sum(e["objects_grasped"] for e in cube), sum(e["actions"] for e in cube)
+            lines.append(f"| {env_id} | {seed} | {_percent(mean['grasp_success'])} | {_percent(mean['completion'])} | "
+                         f"{_percent(run['challenging']['grasp_success'])} | {_percent(run['challenging']['completion'])}"
+                         f" | {mean['pushes_per_episode']:.2f} | {held} / {actions} |")
+    return "\n".join(lines)
+
+
 def tables_of(path: Path) -> str:
     """The markdown tables of ``path`` (its table lines and the blank lines between them), without
     headings, prose or the sweep's 'not finished' lines."""
@@ -54,8 +78,9 @@ def tables_of(path: Path) -> str:
 
 
 def blocks(root: Path) -> dict[str, str]:
-    return {"grid": grid_table(root), "sweep": tables_of(root / "sweep.md"), "claims": tables_of(root / "claims.md"),
-            "training": tables_of(root / "training.md"), "table_one": tables_of(root / "table_I.md")}
+    return {"grid": grid_table(root), "runs": runs_table(root), "sweep": tables_of(root / "sweep.md"),
+            "claims": tables_of(root / "claims.md"), "training": tables_of(root / "training.md"),
+            "table_one": tables_of(root / "table_I.md")}
 
 
 def refresh(text: str, contents: dict[str, str]) -> str:
