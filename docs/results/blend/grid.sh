@@ -78,7 +78,7 @@ table_one() {  # both arrangements for the shipped model and each method's best 
 stage() {
     case "$1" in
         # seeds 1 and 2 first: their training shares the machine with the evaluation of seed 0
-        method) link_pilot; .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGraspGain-v0 --seeds 1 2 0 ;;
+        method) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGraspGain-v0 --seeds 1 2 0 ;;
         grasponly) .venv/bin/sb3-pushgrasp sweep $COMMON --methods GraspOnly-v0 --seeds 0 1 2 ;;
         paper) .venv/bin/sb3-pushgrasp sweep $COMMON --methods PushGrasp-v0 PushGraspSingleView-v0 \
                    PushGraspSingleReward-v0 --seeds 0 1 2 ;;
@@ -91,6 +91,7 @@ stage() {
 }
 while pgrep -f "sb3-pushgrasp (sweep|train|evaluate)|pilot_gain/pilot.sh" > /dev/null; do sleep 60; done  # the machine to itself
 restore_committed
+link_pilot  # the method's seed 0, which every stage's report and calls count
 stages=("$@")
 [ ${#stages[@]} -eq 0 ] && stages=(method grasponly paper more tableone report)
 for name in "${stages[@]}"; do stage "$name" || exit 1; done
