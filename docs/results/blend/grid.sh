@@ -60,6 +60,10 @@ best_seed() {  # ENV_ID: the seed that sb3-pushgrasp ship would pick among the f
     .venv/bin/python -c "import sys; from sb3_pushgrasp.experiments.ship import choose_run
 print(choose_run(sys.argv[2:], sys.argv[1])[0]['seed'])" "$1" $(dirname "$RUNS/$1"/seed_*/model.zip)
 }
+table_fresh() {  # OUTPUT MODEL: OUTPUT is of MODEL: newer than it, or committed (a committed table is of the
+    # committed model beside it, which restore_run copies afresh on a new checkout, so newer than the table)
+    [ "$1" -nt "$2" ] || { git ls-files --error-unmatch "$1" > /dev/null 2>&1 && git diff --quiet -- "$1"; }
+}
 table_one() {  # both arrangements for the shipped model and each method's best seed; finished tables kept
     local arrangement infix env_id seed model output
     for arrangement in scattered packed; do
@@ -69,7 +73,7 @@ table_one() {  # both arrangements for the shipped model and each method's best 
             else seed=$(best_seed "$env_id") || return 1
                 model=$RUNS/$env_id/seed_$seed/model.zip && output=${env_id}_seed_$seed; fi
             output=$HERE/table_I$infix$output.json
-            [ "$output" -nt "$model" ] || .venv/bin/sb3-pushgrasp generalization --model "$model" \
+            table_fresh "$output" "$model" || .venv/bin/sb3-pushgrasp generalization --model "$model" \
                 --arrangement "$arrangement" --output "$output" > /dev/null || return 1
         done
     done
