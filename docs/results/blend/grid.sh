@@ -60,8 +60,9 @@ best_seed() {  # ENV_ID: the seed that sb3-pushgrasp ship would pick among the f
     .venv/bin/python -c "import sys; from sb3_pushgrasp.experiments.ship import choose_run
 print(choose_run(sys.argv[2:], sys.argv[1])[0]['seed'])" "$1" $(dirname "$RUNS/$1"/seed_*/model.zip)
 }
-table_fresh() {  # OUTPUT MODEL: OUTPUT is of MODEL: newer than it, or committed (a committed table is of the
-    # committed model beside it, which restore_run copies afresh on a new checkout, so newer than the table)
+table_fresh() {  # OUTPUT MODEL: OUTPUT is of MODEL: newer than it, or committed unchanged (a committed table
+    # is of the committed model, which a new checkout makes newer than it: restore_run copies a run's model
+    # afresh, and git writes the shipped model, under sb3_pushgrasp/, after docs/)
     [ "$1" -nt "$2" ] || { git ls-files --error-unmatch "$1" > /dev/null 2>&1 && git diff --quiet -- "$1"; }
 }
 table_one() {  # both arrangements for the shipped model and each method's best seed; finished tables kept
