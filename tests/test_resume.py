@@ -135,3 +135,21 @@ def test_checkpoints_come_at_absolute_multiples_after_a_resume_and_by_the_clock(
                  "--checkpoint-every", "100", "--checkpoint-minutes", "1e-9"]) == 0
     assert {p.name for p in (clock / "checkpoints").glob("model_*_steps.zip")} == {
         "model_1_steps.zip", "model_2_steps.zip"}  # each between two actions; step 3 ends the run: model.zip
+
+
+def test_a_new_start_in_a_folder_left_without_checkpoint_logs_only_its_own_rows(tmp_path, capsys):
+    """A run stopped before its first checkpoint is started again from step 0 in the same folder:
+    its actions.csv is the one of a run in a clean folder, the earlier rows kept aside."""
+    run, clean = tmp_path / "run", tmp_path / "clean"
+    args = ["--timesteps", "6", "--checkpoint-every", "100"]
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "4"]) == 0
+    (run / "model.zip").unlink()  # as if killed: no model, no checkpoint
+    earlier = read_csv(run / "actions.csv")
+    capsys.readouterr()
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), *args]) == 0
+    assert "kept as" in capsys.readouterr().out
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(clean), *args]) == 0
+    rows = read_csv(run / "actions.csv")
+    assert [int(r["step"]) for r in rows] == list(range(1, 7)) and rows[0]["episode"] == "0"
+    assert rows == read_csv(clean / "actions.csv")
+    assert read_csv(run / "actions_abandoned_0.csv") == earlier and len(earlier) == 4

@@ -163,6 +163,8 @@ def train(
     state = read_state(checkpoint[1], checkpoint[0]) if checkpoint is not None else None
     if state is not None:  # before the Monitor opens monitor.csv for appending
         truncate_lines(os.path.join(log_dir, "monitor.csv"), state.monitor_lines)
+    if checkpoint is None:  # before the metrics callback opens actions.csv for appending
+        _set_aside_actions_log(log_dir)
     env = _training_env(env_id, config.env_kwargs, log_dir, seed, checkpoint is not None, env_process)
     try:
         model = _resume(checkpoint, state, env, device, log_dir, metrics, checkpoints) if checkpoint is not None else \
@@ -175,6 +177,21 @@ def train(
     if not interrupted:
         model.save(final)
     return TrainResult(log_dir, final, model.num_timesteps, interrupted)
+
+
+def _set_aside_actions_log(log_dir: str) -> None:
+    """A run started from step 0 logs a new ``actions.csv``: one left by an earlier start in the same
+    folder (stopped before its first checkpoint, or not resumed) is renamed ``actions_abandoned_<k>.csv``
+    (the first free ``k``), so its rows are kept but never read as this run's."""
+    path = os.path.join(log_dir, "actions.csv")
+    if not os.path.exists(path):
+        return
+    k = 0
+    while os.path.exists(os.path.join(log_dir, f"actions_abandoned_{k}.csv")):
+        k += 1
+    target = os.path.join(log_dir, f"actions_abandoned_{k}.csv")
+    os.replace(path, target)
+    print(f"a new run from step 0: the earlier actions.csv in {log_dir!r} is kept as {target!r}", flush=True)
 
 
 def _training_env(env_id: str, env_kwargs: dict[str, Any], log_dir: str, seed: int, append_monitor: bool,
