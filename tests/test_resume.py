@@ -139,12 +139,15 @@ def test_checkpoints_come_at_absolute_multiples_after_a_resume_and_by_the_clock(
 
 def test_a_new_start_in_a_folder_left_without_checkpoint_logs_only_its_own_rows(tmp_path, capsys):
     """A run stopped before its first checkpoint is started again from step 0 in the same folder:
-    its actions.csv is the one of a run in a clean folder, the earlier rows kept aside."""
+    its actions.csv is the one of a run in a clean folder, the earlier rows kept aside, and its
+    run.json names the code of this start, not the earlier one's."""
     run, clean = tmp_path / "run", tmp_path / "clean"
     args = ["--timesteps", "6", "--checkpoint-every", "100"]
     assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "4"]) == 0
     (run / "model.zip").unlink()  # as if killed: no model, no checkpoint
     earlier = read_csv(run / "actions.csv")
+    record = json.loads((run / "run.json").read_text())
+    (run / "run.json").write_text(json.dumps({**record, "code": {"commit": "0" * 40, "dirty": False}}))
     capsys.readouterr()
     assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), *args]) == 0
     assert "kept as" in capsys.readouterr().out
@@ -153,3 +156,4 @@ def test_a_new_start_in_a_folder_left_without_checkpoint_logs_only_its_own_rows(
     assert [int(r["step"]) for r in rows] == list(range(1, 7)) and rows[0]["episode"] == "0"
     assert rows == read_csv(clean / "actions.csv")
     assert read_csv(run / "actions_abandoned_0.csv") == earlier and len(earlier) == 4
+    assert json.loads((run / "run.json").read_text())["code"] == record["code"]  # this start's code, no resume
