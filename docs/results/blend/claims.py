@@ -59,6 +59,32 @@ def comparison_lines(folder: Path) -> list[str]:
     return lines
 
 
+PAPER_METHODS = ("PushGrasp-v0", "PushGraspSingleView-v0", "PushGraspSingleReward-v0", "GraspOnly-v0")
+METHOD = "PushGraspGain-v0"
+
+
+def target_lines(folder: Path) -> list[str]:
+    """Issue 29's target: the project's method ahead of every paper method on completion in the
+    challenging suite, each probability of improvement's interval above 0.5."""
+    lines = ["| the project's method against | seeds | challenging completion: P [95 % CI] | call |",
+             "| --- | --- | --- | --- |"]
+    ours, ahead = evaluated_runs(folder, METHOD, FAMILIES), []
+    for other in PAPER_METHODS:
+        theirs = evaluated_runs(folder, other, FAMILIES)
+        if not ours or not theirs:
+            lines.append(f"| {other} | {len(ours)} / {len(theirs)} | not evaluated | — |")
+            ahead.append(False)
+            continue
+        pair = {METHOD: scores(ours, "completion", ("challenging",)),
+                other: scores(theirs, "completion", ("challenging",))}
+        estimate = probabilities_of_improvement(pair, pairs=((METHOD, other, other),))[other]
+        call = call_improvement(estimate, min(len(ours), len(theirs)))
+        ahead.append(call == "holds")
+        lines.append(f"| {other} | {len(ours)} / {len(theirs)} | {format_interval(estimate, percent=False)} | {call} |")
+    verdict = "met" if all(ahead) else f"not met (called ahead of {sum(ahead)} of {len(ahead)})"
+    return [*lines, "", f"Target, the method called ahead of every paper method there: **{verdict}**."]
+
+
 def steps_to(folder: Path, env_id: str, threshold: float) -> dict[int, tuple[int | None, int]]:
     """``{seed: (first step at threshold or None, the run's budget)}`` from each collected run's
     actions.csv and run.json."""
@@ -102,7 +128,8 @@ def main() -> None:
              "holds where the whole interval is above 0.5 with 3 runs or more of each method (design §9).", "",
              *comparison_lines(folder), "",
              "The paper's speed claim (rolling grasp success over 200 attempts during training):", "",
-             *speed_lines(folder)]
+             *speed_lines(folder), "",
+             "Issue 29's target, on completion in the challenging suite:", "", *target_lines(folder)]
     (folder / "claims.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
 
