@@ -137,10 +137,10 @@ def test_checkpoints_come_at_absolute_multiples_after_a_resume_and_by_the_clock(
         "model_1_steps.zip", "model_2_steps.zip"}  # each between two actions; step 3 ends the run: model.zip
 
 
-def test_a_new_start_in_a_folder_left_without_checkpoint_logs_only_its_own_rows(tmp_path, capsys):
-    """A run stopped before its first checkpoint is started again from step 0 in the same folder:
-    its actions.csv is the one of a run in a clean folder, the earlier rows kept aside, and its
-    run.json names the code of this start, not the earlier one's."""
+def test_a_new_start_in_a_used_folder_keeps_the_earlier_start_aside(tmp_path, capsys):
+    """A run started from step 0 in a folder an earlier start left (here: stopped before its first
+    checkpoint, and a finished one with checkpoints, not resumed) logs exactly the rows of a run in a
+    clean folder, names its own code in run.json, and keeps what was there in abandoned_<k>/."""
     run, clean = tmp_path / "run", tmp_path / "clean"
     args = ["--timesteps", "6", "--checkpoint-every", "100"]
     assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "4"]) == 0
@@ -150,10 +150,19 @@ def test_a_new_start_in_a_folder_left_without_checkpoint_logs_only_its_own_rows(
     (run / "run.json").write_text(json.dumps({**record, "code": {"commit": "0" * 40, "dirty": False}}))
     capsys.readouterr()
     assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), *args]) == 0
-    assert "kept as" in capsys.readouterr().out
+    assert "is kept in" in capsys.readouterr().out
     assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(clean), *args]) == 0
     rows = read_csv(run / "actions.csv")
     assert [int(r["step"]) for r in rows] == list(range(1, 7)) and rows[0]["episode"] == "0"
     assert rows == read_csv(clean / "actions.csv")
-    assert read_csv(run / "actions_abandoned_0.csv") == earlier and len(earlier) == 4
+    assert monitor_rows(run / "monitor.csv") == monitor_rows(clean / "monitor.csv")
+    assert read_csv(run / "abandoned_0" / "actions.csv") == earlier and len(earlier) == 4
     assert json.loads((run / "run.json").read_text())["code"] == record["code"]  # this start's code, no resume
+    # A finished run with checkpoints, trained again without --resume: its model and checkpoints move
+    # aside too, so a later --resume cannot pick up the older run's checkpoint.
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "5",
+                 "--checkpoint-every", "2"]) == 0
+    assert {p.name for p in (run / "abandoned_1").iterdir()} == {"actions.csv", "monitor.csv", "run.json", "model.zip"}
+    assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "3"]) == 0
+    assert (run / "abandoned_2" / "checkpoints" / "model_4_steps.zip").exists()
+    assert not (run / "checkpoints").exists() and PushGraspDQN.load(run / "model.zip").num_timesteps == 3

@@ -158,13 +158,13 @@ def train(
     checkpoint = latest_checkpoint(log_dir) if resume else None
     if resume and checkpoint is None:
         raise ValueError(f"--resume: no checkpoint in {os.path.join(log_dir, 'checkpoints')!r}")
+    if checkpoint is None:  # before the callbacks, the Monitor and the metrics log are made
+        _set_aside_earlier_start(log_dir)
     callbacks, metrics, checkpoints = _callbacks(config, log_dir, total, checkpoint_every, checkpoint_minutes,
                                                  keep_buffers, progress_seconds, verbose)
     state = read_state(checkpoint[1], checkpoint[0]) if checkpoint is not None else None
     if state is not None:  # before the Monitor opens monitor.csv for appending
         truncate_lines(os.path.join(log_dir, "monitor.csv"), state.monitor_lines)
-    if checkpoint is None:  # before the metrics callback opens actions.csv for appending
-        _set_aside_actions_log(log_dir)
     env = _training_env(env_id, config.env_kwargs, log_dir, seed, checkpoint is not None, env_process)
     try:
         model = _resume(checkpoint, state, env, device, log_dir, metrics, checkpoints) if checkpoint is not None else \
@@ -179,19 +179,26 @@ def train(
     return TrainResult(log_dir, final, model.num_timesteps, interrupted)
 
 
-def _set_aside_actions_log(log_dir: str) -> None:
-    """A run started from step 0 logs a new ``actions.csv``: one left by an earlier start in the same
-    folder (stopped before its first checkpoint, or not resumed) is renamed ``actions_abandoned_<k>.csv``
-    (the first free ``k``), so its rows are kept but never read as this run's."""
-    path = os.path.join(log_dir, "actions.csv")
-    if not os.path.exists(path):
+EARLIER_START_FILES = ("actions.csv", "monitor.csv", "run.json", "model.zip", "checkpoints")
+
+
+def _set_aside_earlier_start(log_dir: str) -> None:
+    """A run started from step 0 begins its own logs: what an earlier start left in the same folder
+    (its ``actions.csv``, ``monitor.csv``, ``run.json``, ``model.zip`` and ``checkpoints/``: a run
+    stopped before its first checkpoint, or one not resumed) moves into ``abandoned_<k>/`` (the first
+    free ``k``), so it is kept, but never appended to, reported or resumed as this run's."""
+    found = [name for name in EARLIER_START_FILES if os.path.exists(os.path.join(log_dir, name))]
+    if not found:
         return
     k = 0
-    while os.path.exists(os.path.join(log_dir, f"actions_abandoned_{k}.csv")):
+    while os.path.exists(os.path.join(log_dir, f"abandoned_{k}")):
         k += 1
-    target = os.path.join(log_dir, f"actions_abandoned_{k}.csv")
-    os.replace(path, target)
-    print(f"a new run from step 0: the earlier actions.csv in {log_dir!r} is kept as {target!r}", flush=True)
+    target = os.path.join(log_dir, f"abandoned_{k}")
+    os.makedirs(target)
+    for name in found:
+        os.replace(os.path.join(log_dir, name), os.path.join(target, name))
+    print(f"a new run from step 0: what an earlier start left in {log_dir!r} ({', '.join(found)}) is kept in "
+          f"{target!r}", flush=True)
 
 
 def _training_env(env_id: str, env_kwargs: dict[str, Any], log_dir: str, seed: int, append_monitor: bool,
