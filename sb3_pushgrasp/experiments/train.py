@@ -169,7 +169,7 @@ def train(
     try:
         model = _resume(checkpoint, state, env, device, log_dir, metrics, checkpoints) if checkpoint is not None else \
             _new_model(config, env, seed, device, verbose, log_dir)
-        _write_run_file(log_dir, config, profile, path, seed, total, resumed=checkpoint is not None)
+        _write_run_file(log_dir, config, profile, path, seed, total)
         interrupted = _learn(model, total, callbacks, checkpoints, fresh=checkpoint is None)
     finally:
         env.close()
@@ -298,23 +298,22 @@ def _stop_on_ctrl_c(checkpoints: RunCheckpoints) -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
-def _write_run_file(log_dir: str, config: TrainConfig, profile: str, path: str, seed: int, total: int,
-                    resumed: bool) -> None:
+def _write_run_file(log_dir: str, config: TrainConfig, profile: str, path: str, seed: int, total: int) -> None:
     """``run.json``: the run's settings and the code that trained it (``code``: the commit it
-    started at; ``resumed_with``: the commits of resumes under other code). A run started from step 0
-    replaces an earlier start's record."""
+    started at; ``resumed_with``: the commits of resumes under other code). Only a resume finds one
+    there: a run from step 0 has moved an earlier start's aside (:func:`_set_aside_earlier_start`)."""
     record = {"env_id": config.env_id, "profile": profile, "config": portable_path(path), "seed": seed,
               "timesteps": total, **{k: v for k, v in asdict(config).items() if k != "env_id"}}
     run_file, earlier, now = os.path.join(log_dir, "run.json"), None, code_version()
-    if resumed and os.path.exists(run_file):  # keep where the run began
+    if os.path.exists(run_file):  # a resume: keep where the run began
         with open(run_file, encoding="utf-8") as handle:
             earlier = json.load(handle)
     record["code"] = earlier.get("code", now) if earlier else now
-    resumes = list(earlier.get("resumed_with", [])) if earlier else []
-    if now != record["code"] and now not in resumes:
-        resumes.append(now)
-    if resumes:
-        record["resumed_with"] = resumes
+    resumed = list(earlier.get("resumed_with", [])) if earlier else []
+    if now != record["code"] and now not in resumed:
+        resumed.append(now)
+    if resumed:
+        record["resumed_with"] = resumed
     with open(run_file, "w", encoding="utf-8") as handle:
         json.dump(record, handle, indent=2, default=str)
 
