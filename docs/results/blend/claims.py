@@ -23,6 +23,8 @@ from sb3_pushgrasp.experiments.ablation import learning_speed
 from sb3_pushgrasp.experiments.collected import evaluated_runs, run_seed, seed_folders
 from sb3_pushgrasp.experiments.stats import (
     COMPARISONS,
+    PAPER_COMPARISONS,
+    PROJECT_COMPARISONS,
     call_improvement,
     format_interval,
     interval_estimates,
@@ -40,6 +42,14 @@ def scores(runs: dict[int, dict[str, dict]], metric: str, families: tuple[str, .
     return np.array([[runs[seed][family][metric] for family in families] for seed in sorted(runs)])
 
 
+def called(ours: dict[int, dict[str, dict]], theirs: dict[int, dict[str, dict]], metric: str,
+           families: tuple[str, ...]) -> list[str]:
+    """``[P [95 % CI], its call]`` that a run of ``ours`` beats one of ``theirs`` on ``metric``."""
+    pair = {"ours": scores(ours, metric, families), "theirs": scores(theirs, metric, families)}
+    estimate = probabilities_of_improvement(pair, pairs=(("ours", "theirs", "ours > theirs"),))["ours > theirs"]
+    return [format_interval(estimate, percent=False), call_improvement(estimate, min(len(ours), len(theirs)))]
+
+
 def comparison_lines(folder: Path) -> list[str]:
     lines = ["| comparison | scenes | seeds | grasp success: P [95 % CI] | call | completion: P [95 % CI] | call |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
@@ -48,19 +58,16 @@ def comparison_lines(folder: Path) -> list[str]:
         if not ours or not theirs:
             lines.append(f"| {label} | — | {len(ours)} / {len(theirs)} | not evaluated | — | not evaluated | — |")
             continue
-        runs = min(len(ours), len(theirs))
         for scope, families in (("all four families", FAMILIES), ("challenging", ("challenging",))):
             cells = []
             for metric in METRICS:
-                pair = {better: scores(ours, metric, families), other: scores(theirs, metric, families)}
-                estimate = probabilities_of_improvement(pair, pairs=((better, other, label),))[label]
-                cells += [format_interval(estimate, percent=False), call_improvement(estimate, runs)]
+                cells += called(ours, theirs, metric, families)
             lines.append(f"| {label} | {scope} | {len(ours)} / {len(theirs)} | " + " | ".join(cells) + " |")
     return lines
 
 
-PAPER_METHODS = ("PushGrasp-v0", "PushGraspSingleView-v0", "PushGraspSingleReward-v0", "GraspOnly-v0")
-METHOD = "PushGraspGain-v0"
+METHOD = PROJECT_COMPARISONS[0][0]  # the project's method
+PAPER_METHODS = tuple(dict.fromkeys(name for pair in PAPER_COMPARISONS for name in pair[:2]))  # its Fig. 5 rows
 
 
 def target_lines(folder: Path) -> list[str]:
@@ -75,12 +82,9 @@ def target_lines(folder: Path) -> list[str]:
             lines.append(f"| {other} | {len(ours)} / {len(theirs)} | not evaluated | — |")
             ahead.append(False)
             continue
-        pair = {METHOD: scores(ours, "completion", ("challenging",)),
-                other: scores(theirs, "completion", ("challenging",))}
-        estimate = probabilities_of_improvement(pair, pairs=((METHOD, other, other),))[other]
-        call = call_improvement(estimate, min(len(ours), len(theirs)))
+        interval, call = called(ours, theirs, "completion", ("challenging",))
         ahead.append(call == "holds")
-        lines.append(f"| {other} | {len(ours)} / {len(theirs)} | {format_interval(estimate, percent=False)} | {call} |")
+        lines.append(f"| {other} | {len(ours)} / {len(theirs)} | {interval} | {call} |")
     verdict = "met" if all(ahead) else f"not met (called ahead of {sum(ahead)} of {len(ahead)})"
     return [*lines, "", f"Target, the method called ahead of every paper method there: **{verdict}**."]
 
