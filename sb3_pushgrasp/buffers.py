@@ -115,7 +115,12 @@ class CompactReplayBuffer(DictReplayBuffer):
         return self._hold(self._store(observation))
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickle; a buffer saved before ``no_future`` (``surprise``) existed gets it as zeros (NaN)."""
+        """Unpickle; a buffer saved before ``no_future`` (``surprise``) existed gets it as zeros (NaN).
+        One without the arrays every version has is refused with a ``ValueError``."""
+        missing = [key for key in ("actions", "rewards", "dones", "obs_ids", "next_ids", "_frames", "_refs", "_keys")
+                   if key not in state]
+        if missing:
+            raise ValueError(f"not a CompactReplayBuffer this version can read: it lacks {', '.join(missing)}")
         self.__dict__.update(state)
         if "no_future" not in state:
             self.no_future = np.zeros_like(self.dones)

@@ -15,6 +15,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer, sample_newest_first
 from sb3_pushgrasp.exploration import explore_at_objects, heightmap_resolution
+from sb3_pushgrasp.files import SafeModelFiles
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 from sb3_pushgrasp.surprise import surprising_slot
@@ -26,8 +27,8 @@ EXPLORATIONS = ("primitive", "uniform", "object", "beside")
 LOSSES = ("huber", "mse")
 
 
-class PushGraspDQN(DQN):
-    """DQN for :class:`PushGraspPolicy`: the paper's hyper-parameters by default.
+class PushGraspDQN(SafeModelFiles, DQN):
+    """DQN for :class:`PushGraspPolicy`, the paper's hyper-parameters by default; files as :class:`SafeModelFiles`.
 
     The train step computes the current Q only for each sample's executed primitive and
     rotation (one rotated forward per sample), the target ``r + gamma max_a' Q(s', a'; theta-)``
@@ -52,8 +53,7 @@ class PushGraspDQN(DQN):
         threads; nothing learned changes. One env, one gradient step per step, no double Q, no
         VecNormalize. ``"auto"`` (default): where the env is a ``SubprocVecEnv``.
     Other arguments are SB3 DQN's; ``replay_buffer_class`` defaults to
-    :class:`~sb3_pushgrasp.buffers.CompactReplayBuffer` (each observation stored once, compressed).
-    """
+    :class:`~sb3_pushgrasp.buffers.CompactReplayBuffer` (each observation stored once, compressed)."""
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {**DQN.policy_aliases, "PushGraspPolicy": PushGraspPolicy}
     policy: PushGraspPolicy

@@ -94,7 +94,7 @@ def test_env_in_a_worker_process_gives_the_same_run_and_resumes(tmp_path, capsys
 
 
 def test_resume_from_a_checkpoint_made_before_resume_states_and_compact_buffers(tmp_path, capsys):
-    """Old checkpoints: a DictReplayBuffer pickle and no state file. They resume, from a fresh scene."""
+    """Old checkpoints: a DictReplayBuffer pickle, no state file and no manifest. They resume, from a fresh scene."""
     import pickle
 
     from stable_baselines3.common.buffers import DictReplayBuffer
@@ -113,6 +113,7 @@ def test_resume_from_a_checkpoint_made_before_resume_states_and_compact_buffers(
         old.add(obs, nxt, compact.actions[pos], compact.rewards[pos], compact.dones[pos], [{}])
     (folder / "model_replay_buffer_5_steps.pkl").write_bytes(pickle.dumps(old))
     (folder / "state_5_steps.pkl").unlink()
+    (folder / "manifest_5_steps.json").unlink()
     capsys.readouterr()
     assert main(["train", "--config", tiny_config(tmp_path), "--log-dir", str(run), "--timesteps", "8", "--resume"]) == 0
     assert "no saved random state, so a fresh scene follows" in capsys.readouterr().out

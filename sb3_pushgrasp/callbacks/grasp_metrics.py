@@ -6,6 +6,7 @@ Reads only ``infos``, ``rewards`` and ``dones`` of each step (docs/design.md §5
 from __future__ import annotations
 
 import csv
+import io
 import os
 from collections import deque
 from dataclasses import asdict, dataclass, field
@@ -13,6 +14,8 @@ from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+
+from sb3_pushgrasp.files import write_text_atomically
 
 __all__ = ["CSV_COLUMNS", "GraspMetricsCallback", "episode_scores", "truncate_csv"]
 
@@ -42,16 +45,23 @@ class _Group:
 
 
 def truncate_csv(path: str, last_step: int) -> int:
-    """Drop rows with ``step > last_step`` (work done after a checkpoint); returns the rows kept."""
+    """Keep the rows up to ``step == last_step`` (work done after a checkpoint goes), replacing the
+    file atomically; a row a crash cut short ends what is kept. Returns the rows kept."""
     if not os.path.exists(path):
         return 0
     with open(path, newline="", encoding="utf-8") as handle:
-        rows = list(csv.DictReader(handle))
-    kept = [row for row in rows if int(row["step"]) <= last_step]
-    with open(path, "w", newline="", encoding="utf-8") as handle:
-        writer = csv.DictWriter(handle, fieldnames=CSV_COLUMNS)
-        writer.writeheader()
-        writer.writerows(kept)
+        text = handle.read()
+    lines = text.splitlines(keepends=True)
+    kept: list[list[str]] = []
+    for row, line in zip(csv.reader(lines[1:]), lines[1:], strict=False):
+        if not line.endswith("\n") or len(row) != len(CSV_COLUMNS) or not row[0].isdigit() or int(row[0]) > last_step:
+            break
+        kept.append(row)
+    out = io.StringIO(newline="")
+    writer = csv.writer(out)
+    writer.writerow(CSV_COLUMNS)
+    writer.writerows(kept)
+    write_text_atomically(path, out.getvalue())
     return len(kept)
 
 

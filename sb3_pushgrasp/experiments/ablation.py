@@ -34,8 +34,9 @@ def reusable_run(run_dir: str, env_id: str, profile: str, timesteps: int) -> boo
     record_path = os.path.join(run_dir, "run.json")
     if not (os.path.isfile(os.path.join(run_dir, "model.zip")) and os.path.isfile(record_path)):
         return False
-    with open(record_path, encoding="utf-8") as handle:
-        record = json.load(handle)
+    from sb3_pushgrasp.experiments.train import read_run_file
+
+    record = read_run_file(os.path.join(run_dir, "model.zip")) or {}
     return (record.get("env_id"), record.get("profile"), record.get("timesteps")) == (env_id, profile, timesteps)
 
 

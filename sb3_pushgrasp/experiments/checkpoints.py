@@ -36,15 +36,19 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_pushgrasp.experiments.checkpoint_files import (
+    CheckpointError,
     ResumeState,
-    buffer_path,
+    check_checkpoints,
     count_lines,
     prune_replay_buffers,
-    write_state,
+    set_aside_after,
+    state_writer,
+    write_checkpoint_files,
 )
+from sb3_pushgrasp.files import fsync_file, remove_partial_files
 
-__all__ = ["ResumableEnv", "RunCheckpoints", "TrainingStopped", "capture_rng", "restore_rng", "restore_run",
-           "save_checkpoint"]
+__all__ = ["ResumableEnv", "RunCheckpoints", "TrainingStopped", "capture_rng", "checkpoint_to_resume",
+           "remove_crash_leftovers", "restore_rng", "restore_run", "save_checkpoint"]
 
 class TrainingStopped(Exception):
     """Raised between two actions once a stop was asked for and the checkpoint is saved."""
@@ -119,15 +123,22 @@ def restore_rng(model: Any, rng: dict[str, Any]) -> None:
 
 
 # -- saving -----------------------------------------------------------------------------------------
-def save_checkpoint(model: Any, log_dir: str, keep_buffers: int, state: ResumeState | None = None) -> Path:
-    """Write the model, its replay buffer and (given) the resume state for ``model.num_timesteps``."""
+def save_checkpoint(model: Any, log_dir: str, keep_buffers: int, state: ResumeState) -> Path:
+    """Write the model, its replay buffer and the resume state for ``model.num_timesteps``, whole or
+    not at all (:func:`~sb3_pushgrasp.experiments.checkpoint_files.write_checkpoint_files`), then
+    prune older replay buffers; returns the model's path.
+
+    :raises CheckpointError: where the files cannot be written (a full disk); earlier checkpoints stay."""
+    from stable_baselines3.common.save_util import save_to_pkl
+
     steps = model.num_timesteps
     path = Path(log_dir) / "checkpoints" / f"model_{steps}_steps.zip"
     path.parent.mkdir(parents=True, exist_ok=True)
-    model.save(path)
-    model.save_replay_buffer(buffer_path(path, steps))
-    if state is not None:
-        write_state(path, state)
+    write_checkpoint_files(path, steps, {
+        "model": model.save,  # to an open file: SB3's zip, written where write_checkpoint_files says
+        "replay_buffer": lambda handle: save_to_pkl(handle, model.replay_buffer),
+        "state": state_writer(state),
+    })
     prune_replay_buffers(path.parent, keep_buffers)
     return path
 
@@ -197,7 +208,11 @@ class RunCheckpoints(BaseCallback):
             self.save()
 
     def save(self) -> Path:
-        """Write a checkpoint of the run as it is now (call between two actions)."""
+        """Write a checkpoint of the run as it is now (call between two actions): the logs' rows so
+        far flushed to disk first, so a resume after a power cut finds every row up to it."""
+        for log in ("actions.csv", "monitor.csv"):
+            if os.path.exists(os.path.join(self.log_dir, log)):
+                fsync_file(os.path.join(self.log_dir, log))
         state = ResumeState(
             steps=self.num_timesteps,
             rng=capture_rng(self.model),
@@ -213,6 +228,35 @@ class RunCheckpoints(BaseCallback):
 
 
 # -- resuming ---------------------------------------------------------------------------------------
+def remove_crash_leftovers(log_dir: str) -> None:
+    """Delete the ``*.partial`` files a crash left mid-write (nothing reads them; the files they
+    were to replace are whole)."""
+    removed = remove_partial_files(log_dir) + remove_partial_files(os.path.join(log_dir, "checkpoints"))
+    if removed:
+        print(f"removed {len(removed)} unfinished file(s) a crash left mid-write: "
+              f"{', '.join(p.name for p in removed)}", flush=True)
+
+
+def checkpoint_to_resume(log_dir: str) -> tuple[int, Path]:
+    """The newest complete checkpoint; says why each newer one is skipped and sets those aside.
+
+    :raises CheckpointError: where none is complete, naming each file and what to do."""
+    checks = check_checkpoints(log_dir)
+    folder = os.path.join(log_dir, "checkpoints")
+    chosen = next((check for check in checks if check.problem is None), None)
+    if chosen is None:
+        found = "; ".join(f"step {c.steps}: {c.problem}" for c in checks) or "it holds none"
+        raise CheckpointError(f"--resume: no complete checkpoint in {folder!r} ({found}). Put back the damaged file "
+                              "from a copy, or train again without --resume (what the folder holds is then kept in "
+                              "abandoned_<k>/)")
+    for check in checks:
+        if check.steps > chosen.steps:
+            print(f"skipping the checkpoint of step {check.steps}: {check.problem}", flush=True)
+    aside = set_aside_after(log_dir, chosen.steps)
+    if aside is not None:
+        print(f"the skipped checkpoints' files are kept in {str(aside)!r}; resuming from step {chosen.steps}", flush=True)
+    return chosen.steps, chosen.model
+
 def replay_episode(env: Any, start_state: dict[str, Any] | None, actions: list[int]) -> dict[str, np.ndarray]:
     """Rebuild an episode: its scene from ``start_state``, then ``actions``; the last observation."""
     if start_state is not None:

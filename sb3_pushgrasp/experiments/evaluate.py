@@ -39,12 +39,7 @@ def load_model(model_path: str, env: Any = None, device: str = "auto") -> Any:
     """A saved PushGraspDQN; ``ValueError`` where the file is missing, unreadable or does not fit ``env``."""
     from sb3_pushgrasp.dqn import PushGraspDQN
 
-    if not os.path.isfile(model_path):
-        raise ValueError(f"model file {model_path!r} does not exist")
-    try:
-        model = PushGraspDQN.load(model_path, device=device)
-    except Exception as error:
-        raise ValueError(f"model file {model_path!r} could not be loaded as a PushGraspDQN: {error}") from None
+    model = PushGraspDQN.load(model_path, device=device)  # ValueError naming the file where it cannot
     if env is not None:
         model_obs = {k: (v.shape, v.dtype) for k, v in getattr(model.observation_space, "spaces", {}).items()}
         env_obs = {k: (v.shape, v.dtype) for k, v in getattr(env.observation_space, "spaces", {}).items()}

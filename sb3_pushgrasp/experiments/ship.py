@@ -12,14 +12,12 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
 from sb3_pushgrasp.experiments.paths import portable_path
+from sb3_pushgrasp.files import write_atomically, write_text_atomically
 
 __all__ = ["SELECTION_RULE", "choose_run", "format_candidates", "ship"]
 
@@ -29,12 +27,14 @@ SELECTION_RULE = ("highest final rolling grasp success in training (last 200 gra
 
 def _candidate(run_dir: str) -> dict[str, Any]:
     """One finished run's training-time scores; ``ValueError`` naming the folder if it is not finished."""
+    from sb3_pushgrasp.dqn import PushGraspDQN
     from sb3_pushgrasp.experiments.ablation import learning_speed
     from sb3_pushgrasp.experiments.train import read_run_file
 
     model = os.path.join(run_dir, "model.zip")
     if not os.path.isfile(model):
         raise ValueError(f"{run_dir} holds no model.zip: only finished runs can be shipped")
+    PushGraspDQN.load(model, device="cpu")  # a cut-short or foreign file: ValueError naming it, before it is copied
     run = read_run_file(model)
     if run is None:
         raise ValueError(f"{run_dir} holds no run.json beside its model.zip")
@@ -71,23 +71,6 @@ def choose_run(run_dirs: list[str], env_id: str = METHOD_ENV_ID) -> tuple[dict[s
     return ranked[0], ranked
 
 
-@contextmanager
-def _replacing(destination: Path) -> Iterator[str]:
-    """A temporary path beside ``destination`` to write, moved over it at the end: an interrupted
-    write leaves the old file whole. The file gets the usual permissions (mkstemp's are 0600)."""
-    handle, temporary = tempfile.mkstemp(dir=destination.parent, prefix=f".{destination.name}.")
-    os.close(handle)
-    try:
-        yield temporary
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)
-        os.replace(temporary, destination)
-    finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
-
-
 def ship(run_dirs: list[str], destination: str | None = None, env_id: str = METHOD_ENV_ID,
          made_by: str | None = None) -> dict[str, Any]:
     """Copy the chosen run's ``model.zip`` to ``destination`` (default: the shipped model's path)
@@ -108,10 +91,9 @@ def ship(run_dirs: list[str], destination: str | None = None, env_id: str = METH
                         "steps_to_threshold": c["steps_to_threshold"]} for c in ranked],
     }
     run["made_by"] = made_by or " ".join(["sb3-pushgrasp ship", *map(portable_path, run_dirs), "--env-id", env_id])
-    with _replacing(target) as temporary:
-        shutil.copyfile(os.path.join(chosen["run_dir"], "model.zip"), temporary)
-    with _replacing(target.parent / "run.json") as temporary:
-        Path(temporary).write_text(json.dumps(run, indent=2) + "\n", encoding="utf-8")
+    with open(os.path.join(chosen["run_dir"], "model.zip"), "rb") as source:  # an interrupted copy keeps the old file
+        write_atomically(target, lambda handle: shutil.copyfileobj(source, handle))
+    write_text_atomically(target.parent / "run.json", json.dumps(run, indent=2) + "\n")
     return run
 
 

@@ -32,9 +32,16 @@ from sb3_pushgrasp.experiments.checkpoint_files import (
     truncate_lines,
 )
 from sb3_pushgrasp.envs.registration import METHOD_ENV_ID
-from sb3_pushgrasp.experiments.checkpoints import RunCheckpoints, TrainingStopped, restore_run
+from sb3_pushgrasp.experiments.checkpoints import (
+    RunCheckpoints,
+    TrainingStopped,
+    checkpoint_to_resume,
+    remove_crash_leftovers,
+    restore_run,
+)
 from sb3_pushgrasp.experiments.config import TrainConfig, default_config_path, import_callback, load_config
 from sb3_pushgrasp.experiments.paths import portable_path
+from sb3_pushgrasp.files import numbered_folder, write_text_atomically
 
 __all__ = ["TrainResult", "latest_checkpoint", "make_env", "prune_replay_buffers", "resolve_profile", "train"]
 
@@ -155,9 +162,8 @@ def train(
         raise ValueError(f"timesteps must be >= 1, got {total}")
     log_dir = log_dir or os.path.join("runs", f"{env_id}_{profile}_seed{seed}")
     _check_log_dir(log_dir)
-    checkpoint = latest_checkpoint(log_dir) if resume else None
-    if resume and checkpoint is None:
-        raise ValueError(f"--resume: no checkpoint in {os.path.join(log_dir, 'checkpoints')!r}")
+    remove_crash_leftovers(log_dir)
+    checkpoint = checkpoint_to_resume(log_dir) if resume else None
     if checkpoint is None:  # before the callbacks, the Monitor and the metrics log are made
         _set_aside_earlier_start(log_dir)
     callbacks, metrics, checkpoints = _callbacks(config, log_dir, total, checkpoint_every, checkpoint_minutes,
@@ -190,11 +196,7 @@ def _set_aside_earlier_start(log_dir: str) -> None:
     found = [name for name in EARLIER_START_FILES if os.path.exists(os.path.join(log_dir, name))]
     if not found:
         return
-    k = 0
-    while os.path.exists(os.path.join(log_dir, f"abandoned_{k}")):
-        k += 1
-    target = os.path.join(log_dir, f"abandoned_{k}")
-    os.makedirs(target)
+    target = str(numbered_folder(log_dir, "abandoned_"))
     for name in found:
         os.replace(os.path.join(log_dir, name), os.path.join(target, name))
     print(f"a new run from step 0: what an earlier start left in {log_dir!r} ({', '.join(found)}) is kept in "
@@ -304,18 +306,40 @@ def _write_run_file(log_dir: str, config: TrainConfig, profile: str, path: str, 
     there: a run from step 0 has moved an earlier start's aside (:func:`_set_aside_earlier_start`)."""
     record = {"env_id": config.env_id, "profile": profile, "config": portable_path(path), "seed": seed,
               "timesteps": total, **{k: v for k, v in asdict(config).items() if k != "env_id"}}
-    run_file, earlier, now = os.path.join(log_dir, "run.json"), None, code_version()
-    if os.path.exists(run_file):  # a resume: keep where the run began
-        with open(run_file, encoding="utf-8") as handle:
-            earlier = json.load(handle)
+    run_file, now = os.path.join(log_dir, "run.json"), code_version()
+    earlier = _earlier_run_file(run_file)
     record["code"] = earlier.get("code", now) if earlier else now
     resumed = list(earlier.get("resumed_with", [])) if earlier else []
     if now != record["code"] and now not in resumed:
         resumed.append(now)
     if resumed:
         record["resumed_with"] = resumed
-    with open(run_file, "w", encoding="utf-8") as handle:
-        json.dump(record, handle, indent=2, default=str)
+    write_text_atomically(run_file, json.dumps(record, indent=2, default=str))
+
+
+def _earlier_run_file(run_file: str) -> dict[str, Any] | None:
+    """A resumed run's ``run.json`` (None where there is none); one that cannot be read is renamed
+    ``run.json.damaged`` and the run goes on with a new one (its settings come from the config)."""
+    if not os.path.exists(run_file):
+        return None
+    try:
+        return _read_json_object(run_file)
+    except ValueError as error:
+        os.replace(run_file, run_file + ".damaged")
+        print(f"warning: {error}; kept as run.json.damaged, a new run.json names this start's code", flush=True)
+        return None
+
+
+def _read_json_object(path: str) -> dict[str, Any]:
+    """A JSON object from ``path``; ``ValueError`` naming the file where it is not one."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            record = json.load(handle)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ValueError(f"{path!r} could not be read as JSON ({type(error).__name__}: {error})") from None
+    if not isinstance(record, dict):
+        raise ValueError(f"{path!r} holds a JSON {type(record).__name__}, not an object")
+    return record
 
 
 def code_version() -> dict[str, Any]:
@@ -338,10 +362,10 @@ def code_version() -> dict[str, Any]:
 
 
 def read_run_file(model_path: str) -> dict[str, Any] | None:
-    """The ``run.json`` beside a model (or its run folder, for checkpoints), or None."""
+    """The ``run.json`` beside a model (or its run folder, for checkpoints), or None; ``ValueError``
+    naming it where it is not a JSON object."""
     folder = Path(model_path).resolve().parent
     for candidate in (folder / "run.json", folder.parent / "run.json"):
         if candidate.exists():
-            with open(candidate, encoding="utf-8") as handle:
-                return json.load(handle)
+            return _read_json_object(str(candidate))
     return None
