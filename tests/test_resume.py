@@ -10,7 +10,7 @@ from pathlib import Path
 
 from sb3_pushgrasp import PushGraspDQN
 from sb3_pushgrasp.cli import main
-from toolkit_helpers import TINY_ENTRY, read_csv, tiny_config
+from toolkit_helpers import TINY_ENTRY, monitor_rows, read_csv, tiny_config
 
 
 def test_resume_after_interrupt_continues_without_gap_or_duplicate(tmp_path):
@@ -29,12 +29,6 @@ def test_resume_after_interrupt_continues_without_gap_or_duplicate(tmp_path):
     assert PushGraspDQN.load(run / "model.zip").num_timesteps == 12
     resumed = json.loads((run / "run.json").read_text())
     assert resumed["code"]["commit"] == "0" * 40 and resumed["resumed_with"] == [record["code"]]
-
-
-def monitor_rows(path) -> list[list[str]]:
-    """monitor.csv's episode rows without the wall-clock column."""
-    lines = path.read_text().splitlines()[2:]
-    return [line.split(",")[:2] + line.split(",")[3:] for line in lines]
 
 
 def test_resume_is_faithful_same_rows_as_an_uninterrupted_run(tmp_path, capsys):

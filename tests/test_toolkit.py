@@ -112,8 +112,10 @@ def test_train_evaluate_plot_visualize_record(tmp_path, capsys, monkeypatch):
     rows = read_csv(run / "actions.csv")
     assert tuple(rows[0]) == CSV_COLUMNS and [int(r["step"]) for r in rows] == list(range(1, 11))
     assert (run / "model.zip").exists() and (run / "checkpoints" / "model_10_steps.zip").exists()
-    assert (run / "checkpoints" / "model_5_steps.zip").exists()  # every model checkpoint stays; only the newest buffer
-    assert sorted(p.name for p in (run / "checkpoints").glob("model_replay_buffer_*.pkl")) == ["model_replay_buffer_10_steps.pkl"]
+    assert (run / "checkpoints" / "model_5_steps.zip").exists()  # every model checkpoint stays; the newest 2 buffers
+    assert sorted(p.name for p in (run / "checkpoints").glob("model_replay_buffer_*.pkl")) == [
+        "model_replay_buffer_10_steps.pkl", "model_replay_buffer_5_steps.pkl"]
+    assert (run / "checkpoints" / "manifest_10_steps.json").exists()
     assert (run / "checkpoints" / "state_5_steps.pkl").exists() and (run / "checkpoints" / "state_10_steps.pkl").exists()
     assert json.loads((run / "run.json").read_text())["env_kwargs"]["heightmap_size"] == 32
 

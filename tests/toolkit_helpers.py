@@ -34,6 +34,12 @@ def read_video(path) -> np.ndarray:
         return np.stack([frame for frame in reader])  # not list(reader): its length hint is inf
 
 
+def monitor_rows(path) -> list[list[str]]:
+    """monitor.csv's episode rows without the wall-clock column."""
+    lines = path.read_text().splitlines()[2:]
+    return [line.split(",")[:2] + line.split(",")[3:] for line in lines]
+
+
 def read_csv(path) -> list[dict[str, str]]:
     with open(path, newline="") as handle:
         return list(csv.DictReader(handle))

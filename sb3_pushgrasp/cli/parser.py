@@ -20,8 +20,10 @@ DESCRIPTIONS = {
     "train": "Train PushGraspDQN with the config entry of the env id (default "
              "zoo_configs/pushgrasp_dqn_<profile>.yml): progress lines, metrics (actions.csv), checkpoints "
              "(model, replay buffer and random state) at every multiple of --checkpoint-every steps, every "
-             "--checkpoint-minutes and on Ctrl-C, then model.zip. --resume goes on from the newest checkpoint "
-             "exactly as if the run had not stopped.",
+             "--checkpoint-minutes and on Ctrl-C, then model.zip. Every file is written whole or not at all (a "
+             "checkpoint's manifest of sizes and SHA-256 last), so a crash at any moment costs at most the time since "
+             "the last checkpoint. --resume goes on from the newest complete checkpoint exactly as if the run had not "
+             "stopped.",
     "evaluate": "The greedy policy on fresh seeds (from 1,000,000 on), a line per episode; prints grasp success, "
                 "completion, action efficiency, actions, pushes and objects lost per episode and writes them as "
                 "JSON. --scenario challenging plays every file of the shipped suite --episodes times and adds a "
@@ -92,7 +94,9 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--seed", type=int, default=0, help="seed of the env, exploration and network (default: 0)")
     train.add_argument("--log-dir", help="run folder (default: runs/<env>_<profile>_seed<seed>)")
     train.add_argument("--device", default="auto", help="torch device (default: auto)")
-    train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --log-dir")
+    train.add_argument("--resume", action="store_true",
+                       help="continue from the newest complete checkpoint in --log-dir (a damaged or unfinished one is "
+                            "skipped, and said so)")
     train.add_argument("--env-process", action="store_true",
                        help="step the env in a worker process, overlapped with the next batch's target values "
                             "(the same run, faster where a core is idle for it)")
@@ -102,8 +106,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="and one after this many minutes since the last, so a hard kill loses minutes (default: 10)")
     train.add_argument("--progress-seconds", type=float, default=30.0,
                        help="seconds between progress lines (steps, rate, ETA, rolling success; default: 30)")
-    train.add_argument("--keep-buffers", type=int, default=1,
-                       help="checkpointed replay buffers to keep, newest first; 0 keeps all (default: 1)")
+    train.add_argument("--keep-buffers", type=int, default=2,
+                       help="checkpointed replay buffers to keep, newest first, so an older checkpoint can take over "
+                            "from a damaged newer one; 0 keeps all (default: 2)")
     train.set_defaults(handler=handlers.train_command)
 
     evaluate = command("evaluate", "greedy policy on fresh seeds: grasp success, completion, ...")

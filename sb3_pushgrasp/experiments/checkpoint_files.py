@@ -13,21 +13,21 @@ manifests existed), when it is checked as a whole zip file and loaded as it is.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import pickle
 import re
 import zipfile
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 from sb3_pushgrasp.files import file_digest, numbered_folder, publish, write_atomically, write_text_atomically
 
 __all__ = ["CheckpointCheck", "CheckpointError", "ResumeState", "buffer_path", "check_checkpoints",
            "check_keep_buffers", "checkpoint_files", "count_lines", "latest_checkpoint", "manifest_path",
-           "prune_replay_buffers", "read_state", "set_aside_after", "state_path", "state_writer", "truncate_lines",
+           "prune_replay_buffers", "read_state", "set_aside_after", "state_path", "truncate_lines",
            "write_checkpoint_files"]
 
 CHECKPOINT_PATTERN = re.compile(r"^model_(\d+)_steps\.zip$")
@@ -87,8 +87,8 @@ def checkpoint_files(checkpoint: Path, steps: int) -> dict[str, Path]:
 
 
 # -- writing ----------------------------------------------------------------------------------------
-def write_checkpoint_files(checkpoint: Path, steps: int, writers: dict[str, Callable[[IO[bytes]], None]]) -> None:
-    """Write a checkpoint's files (``writers``: role -> ``write(handle)``) so that it is whole or not there.
+def write_checkpoint_files(checkpoint: Path, steps: int, contents: dict[str, bytes]) -> None:
+    """Write a checkpoint's files (``contents``: role -> bytes) so that it is whole or not there.
 
     Every file goes to ``<name>.partial`` and is flushed to disk; then they are renamed into place
     and the manifest (sizes and SHA-256 of each) is written last. On any error (a full disk) the
@@ -98,12 +98,11 @@ def write_checkpoint_files(checkpoint: Path, steps: int, writers: dict[str, Call
     written: dict[str, Path] = {}
     try:
         for role in FILE_ROLES:
-            if role in writers:
-                written[role] = write_atomically(targets[role], writers[role], publish_now=False)
-        files = {}
-        for role, temporary in written.items():
-            size, sha256 = file_digest(temporary)
-            files[role] = {"name": targets[role].name, "size": size, "sha256": sha256}
+            if role in contents:
+                written[role] = write_atomically(targets[role], lambda handle, data=contents[role]: handle.write(data),
+                                                 publish_now=False)
+        files = {role: {"name": targets[role].name, "size": len(contents[role]),
+                        "sha256": hashlib.sha256(contents[role]).hexdigest()} for role in written}
         for role, temporary in written.items():
             publish(temporary, targets[role])
         manifest = {"version": MANIFEST_VERSION, "steps": steps, "files": files, "package": _package_version()}
@@ -175,8 +174,8 @@ def check_checkpoints(log_dir: str | os.PathLike) -> list[CheckpointCheck]:
     manifested = {int(m.group(1)) for p in folder.glob("manifest_*_steps.json") if (m := MANIFEST_PATTERN.match(p.name))}
     oldest_manifested = min(manifested, default=None)
     checks = []
-    for steps in sorted(models, reverse=True):
-        model = models[steps]
+    for steps in sorted(set(models) | manifested, reverse=True):  # a manifest without its model: that model is missing
+        model = models.get(steps, folder / f"model_{steps}_steps.zip")
         if steps in manifested:
             checks.append(CheckpointCheck(steps, model, _manifested_problem(model, steps)))
         elif oldest_manifested is not None and steps >= oldest_manifested:
@@ -245,11 +244,6 @@ def count_lines(path: str) -> int:
         return 0
     with open(path, encoding="utf-8") as handle:
         return sum(1 for _ in handle)
-
-
-def state_writer(state: ResumeState) -> Callable[[IO[bytes]], None]:
-    """A ``write(handle)`` for :func:`write_checkpoint_files` that pickles the resume state."""
-    return lambda handle: pickle.dump(state, handle, protocol=pickle.HIGHEST_PROTOCOL)
 
 
 def read_state(checkpoint: Path, steps: int) -> ResumeState | None:

@@ -23,8 +23,11 @@ Ctrl-C asks the run to stop.
 from __future__ import annotations
 
 import copy
+import io
 import os
+import pickle
 import random
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -42,13 +45,13 @@ from sb3_pushgrasp.experiments.checkpoint_files import (
     count_lines,
     prune_replay_buffers,
     set_aside_after,
-    state_writer,
     write_checkpoint_files,
 )
 from sb3_pushgrasp.files import fsync_file, remove_partial_files
 
-__all__ = ["ResumableEnv", "RunCheckpoints", "TrainingStopped", "capture_rng", "checkpoint_to_resume",
-           "remove_crash_leftovers", "restore_rng", "restore_run", "save_checkpoint"]
+__all__ = ["BackgroundWriter", "ResumableEnv", "RunCheckpoints", "TrainingStopped", "capture_rng", "checkpoint_contents",
+           "checkpoint_path", "checkpoint_to_resume", "remove_crash_leftovers", "restore_rng", "restore_run",
+           "save_checkpoint", "write_checkpoint"]
 
 class TrainingStopped(Exception):
     """Raised between two actions once a stop was asked for and the checkpoint is saved."""
@@ -123,24 +126,75 @@ def restore_rng(model: Any, rng: dict[str, Any]) -> None:
 
 
 # -- saving -----------------------------------------------------------------------------------------
-def save_checkpoint(model: Any, log_dir: str, keep_buffers: int, state: ResumeState) -> Path:
-    """Write the model, its replay buffer and the resume state for ``model.num_timesteps``, whole or
-    not at all (:func:`~sb3_pushgrasp.experiments.checkpoint_files.write_checkpoint_files`), then
-    prune older replay buffers; returns the model's path.
-
-    :raises CheckpointError: where the files cannot be written (a full disk); earlier checkpoints stay."""
+def checkpoint_contents(model: Any, state: ResumeState) -> dict[str, bytes]:
+    """The checkpoint's files as bytes, serialised now (between two actions): SB3's model zip, its
+    replay buffer pickle, the resume state pickle."""
     from stable_baselines3.common.save_util import save_to_pkl
 
-    steps = model.num_timesteps
-    path = Path(log_dir) / "checkpoints" / f"model_{steps}_steps.zip"
+    model_bytes, buffer_bytes = io.BytesIO(), io.BytesIO()
+    model.save(model_bytes)
+    save_to_pkl(buffer_bytes, model.replay_buffer)
+    return {"model": model_bytes.getvalue(), "replay_buffer": buffer_bytes.getvalue(),
+            "state": pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)}
+
+
+def checkpoint_path(log_dir: str, steps: int) -> Path:
+    return Path(log_dir) / "checkpoints" / f"model_{steps}_steps.zip"
+
+
+def write_checkpoint(log_dir: str, steps: int, contents: dict[str, bytes], keep_buffers: int) -> None:
+    """Flush the logs' rows to disk, write the checkpoint whole or not at all
+    (:func:`~sb3_pushgrasp.experiments.checkpoint_files.write_checkpoint_files`), then prune older
+    replay buffers. :raises CheckpointError: where it cannot be written (a full disk)."""
+    for log in ("actions.csv", "monitor.csv"):  # a resume after a power cut finds every row up to it
+        if os.path.exists(os.path.join(log_dir, log)):
+            fsync_file(os.path.join(log_dir, log))
+    path = checkpoint_path(log_dir, steps)
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_checkpoint_files(path, steps, {
-        "model": model.save,  # to an open file: SB3's zip, written where write_checkpoint_files says
-        "replay_buffer": lambda handle: save_to_pkl(handle, model.replay_buffer),
-        "state": state_writer(state),
-    })
+    write_checkpoint_files(path, steps, contents)
     prune_replay_buffers(path.parent, keep_buffers)
-    return path
+
+
+def save_checkpoint(model: Any, log_dir: str, keep_buffers: int, state: ResumeState) -> Path:
+    """Write a checkpoint of ``model.num_timesteps`` now (:func:`write_checkpoint`); returns the model's path."""
+    write_checkpoint(log_dir, model.num_timesteps, checkpoint_contents(model, state), keep_buffers)
+    return checkpoint_path(log_dir, model.num_timesteps)
+
+
+class BackgroundWriter:
+    """One checkpoint write at a time on a thread, while training goes on (file writes, ``fsync``
+    and hashing release the GIL); its error is raised in the training thread at the next
+    :meth:`check`, :meth:`submit` or :meth:`wait`."""
+
+    def __init__(self) -> None:
+        self._thread: threading.Thread | None = None
+        self._error: BaseException | None = None
+
+    def submit(self, write: Any, *args: Any) -> None:
+        """Run ``write(*args)`` once the previous write is done."""
+        self.wait()
+
+        def run() -> None:
+            try:
+                write(*args)
+            except BaseException as error:  # handed to the training thread
+                self._error = error
+
+        self._thread = threading.Thread(target=run, name="checkpoint-writer")  # not daemon: a write finishes
+        self._thread.start()
+
+    def check(self) -> None:
+        """Raise the last write's error, if it failed."""
+        if self._error is not None:
+            error, self._error = self._error, None
+            raise error
+
+    def wait(self) -> None:
+        """Wait for the write in progress, then :meth:`check`."""
+        if self._thread is not None:
+            self._thread.join()
+            self._thread = None
+        self.check()
 
 
 @dataclass
@@ -152,7 +206,9 @@ class _Episode:
 class RunCheckpoints(BaseCallback):
     """Checkpoints between two actions (module docstring): at absolute multiples of
     ``every_steps``, after ``every_seconds`` since the last one, and when :attr:`stop_requested`
-    is set (then :class:`TrainingStopped` is raised after saving).
+    is set (then :class:`TrainingStopped` is raised after saving). Each is serialised between the
+    two actions and written by a :class:`BackgroundWriter` while training goes on; training ends
+    (or stops) only once the last one is on disk, and a failed write stops it at the next step.
 
     :param metrics: the run's :class:`~sb3_pushgrasp.callbacks.GraspMetricsCallback`, whose counts are saved.
     """
@@ -170,6 +226,7 @@ class RunCheckpoints(BaseCallback):
         self.episodes: list[_Episode] = []
         self._saved_at = -1
         self._saved_time = time.monotonic()
+        self.writer = BackgroundWriter()
 
     def continue_episodes(self, episodes: list[dict[str, Any]]) -> None:
         """Go on recording the episodes a resumed run replayed."""
@@ -188,6 +245,7 @@ class RunCheckpoints(BaseCallback):
                 self.episodes[index] = _Episode(_start_states(self.model, [index])[0])
             else:
                 episode.actions.append(int(actions[index]))
+        self.writer.check()  # a checkpoint that could not be written (a full disk) stops the run here
         return True
 
     def _due(self) -> bool:
@@ -201,18 +259,17 @@ class RunCheckpoints(BaseCallback):
             return
         path = self.save()
         if self.stop_requested:
+            self.writer.wait()
             raise TrainingStopped(self.num_timesteps, path)
 
     def _on_training_end(self) -> None:
         if self.num_timesteps % self.every_steps == 0 and self.num_timesteps != self._saved_at:
             self.save()
+        self.writer.wait()
 
     def save(self) -> Path:
-        """Write a checkpoint of the run as it is now (call between two actions): the logs' rows so
-        far flushed to disk first, so a resume after a power cut finds every row up to it."""
-        for log in ("actions.csv", "monitor.csv"):
-            if os.path.exists(os.path.join(self.log_dir, log)):
-                fsync_file(os.path.join(self.log_dir, log))
+        """Checkpoint the run as it is now (call between two actions): serialised here, written in
+        the background (:func:`write_checkpoint`); returns the model's path."""
         state = ResumeState(
             steps=self.num_timesteps,
             rng=capture_rng(self.model),
@@ -220,11 +277,13 @@ class RunCheckpoints(BaseCallback):
             monitor_lines=count_lines(os.path.join(self.log_dir, "monitor.csv")),
             episodes=[{"start_state": e.start_state, "actions": list(e.actions)} for e in self.episodes],
         )
-        path = save_checkpoint(self.model, self.log_dir, self.keep_buffers, state)
+        contents = checkpoint_contents(self.model, state)
+        self.writer.submit(write_checkpoint, self.log_dir, self.num_timesteps, contents, self.keep_buffers)
         self._saved_at, self._saved_time = self.num_timesteps, time.monotonic()
         if self.verbose:
-            print(f"checkpoint at step {self.num_timesteps}: {path}", flush=True)
-        return path
+            print(f"checkpoint at step {self.num_timesteps}: {checkpoint_path(self.log_dir, self.num_timesteps)}",
+                  flush=True)
+        return checkpoint_path(self.log_dir, self.num_timesteps)
 
 
 # -- resuming ---------------------------------------------------------------------------------------

@@ -125,7 +125,7 @@ def train(
     device: str = "auto",
     resume: bool = False,
     checkpoint_every: int = 500,
-    keep_buffers: int = 1,
+    keep_buffers: int = 2,
     env_overrides: dict[str, Any] | None = None,
     policy_overrides: dict[str, Any] | None = None,
     algorithm_overrides: dict[str, Any] | None = None,
@@ -142,7 +142,8 @@ def train(
         written after that checkpoint are dropped, so nothing is counted twice.
     :param checkpoint_every: a checkpoint at every multiple of this many steps.
     :param checkpoint_minutes: and one after this many minutes of wall-clock time since the last.
-    :param keep_buffers: checkpointed replay buffers to keep, newest first (0 keeps all).
+    :param keep_buffers: checkpointed replay buffers to keep, newest first (0 keeps all); with 2,
+        the checkpoint before the newest can take over if the newest is damaged.
     :param progress_seconds: seconds between progress lines (None: none).
     :param env_overrides, policy_overrides, algorithm_overrides: keyword arguments that replace the
         config's (tests use them to shrink a run).
@@ -272,6 +273,7 @@ def _learn(model: Any, total: int, callbacks: list[Any], checkpoints: RunCheckpo
             print(f"interrupted: {stopped}; the same command with --resume goes on from there", flush=True)
             return True
         except KeyboardInterrupt:
+            checkpoints.writer.wait()  # a checkpoint being written is finished first
             last = latest_checkpoint(checkpoints.log_dir)
             since = "the start" if last is None else f"step {last[0]}"
             print(f"stopped at once at step {model.num_timesteps}; --resume goes on from the last checkpoint ({since})",

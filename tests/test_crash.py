@@ -1,0 +1,189 @@
+"""A crash at any moment costs at most one checkpoint interval (issue 47): kill -9 at chosen points
+of a tiny run, inside every file write of a checkpoint included (``crash.py``), and every file of a
+checkpoint truncated, emptied, deleted or corrupted in turn. Each run resumes from the newest
+complete checkpoint and logs exactly the rows of an uninterrupted run, or stops with a clear error."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import time
+from pathlib import Path
+
+import pytest
+
+from sb3_pushgrasp import PushGraspDQN
+from sb3_pushgrasp.cli import main
+from sb3_pushgrasp.experiments.checkpoint_files import latest_checkpoint
+from crash import VARIABLE
+from toolkit_helpers import TINY_ENTRY, monitor_rows, read_csv, tiny_config
+
+SHORT_EPISODES = {**TINY_ENTRY["env_kwargs"], "max_steps": 5}  # an episode ends in every 5 actions
+
+
+@pytest.fixture
+def one_thread():
+    """One torch thread in this process and the children it forks (values agree bit for bit)."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def crash_config(tmp_path) -> str:
+    return tiny_config(tmp_path, callback="crash.CrashWhere", env_kwargs=SHORT_EPISODES)
+
+
+def train_killed(config: str, run: Path, args: list[str], crash: str, resume: bool) -> None:
+    """``sb3-pushgrasp train`` in a forked child of this process (everything imported already) that
+    kills itself with SIGKILL at ``crash`` (``crash.py``); waits a bounded time for it to die."""
+    command = ["train", "--config", config, "--log-dir", str(run), *args, "--progress-seconds", "1000",
+               *(["--resume"] if resume else [])]
+    child = os.fork()
+    if child == 0:  # the child: never returns into pytest
+        code = 70
+        try:
+            os.environ[VARIABLE] = crash
+            code = main(command)
+        finally:
+            os._exit(code)
+    for _ in range(3000):  # at most 300 s
+        pid, status = os.waitpid(child, os.WNOHANG)
+        if pid:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(child, signal.SIGKILL)
+        os.waitpid(child, 0)
+        raise AssertionError(f"the run to be killed at {crash} did not end in 300 s")
+    assert os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGKILL, f"not killed at {crash}: {status}"
+
+
+def assert_same_run(run: Path, whole: Path, steps: int) -> None:
+    rows = read_csv(run / "actions.csv")
+    assert [int(r["step"]) for r in rows] == list(range(1, steps + 1))  # no gap, no repeat
+    assert rows == read_csv(whole / "actions.csv")  # action for action the uninterrupted run
+    assert monitor_rows(run / "monitor.csv") == monitor_rows(whole / "monitor.csv")
+    assert PushGraspDQN.load(run / "model.zip").num_timesteps == steps
+
+
+# (where the run dies, the checkpoint the next start resumes from)
+INSIDE_A_CHECKPOINT = [
+    ("mid_write:model_8_steps.zip", 4),
+    ("mid_write:model_replay_buffer_8_steps.pkl", 4),
+    ("mid_write:state_8_steps.pkl", 4),
+    ("before_publish:model_8_steps.zip", 4),  # every file written as .partial, none renamed
+    ("before_publish:model_replay_buffer_8_steps.pkl", 4),  # the model renamed, the rest not
+    ("before_write:manifest_8_steps.json", 4),  # every file in place, no manifest
+    ("mid_write:manifest_8_steps.json", 4),
+    ("before_prune:", 8),  # complete; the older buffer not yet pruned
+]
+
+AROUND_CHECKPOINTS = [  # in the order a resume writes: monitor.csv, actions.csv, run.json
+    ("step:14", 8),  # between two checkpoints
+    ("mid_write:monitor.csv", 8),  # the resume cutting monitor.csv back to step 8 (an episode ended in 9..14)
+    ("mid_write:actions.csv", 8),  # ... and actions.csv
+    ("mid_write:run.json", 8),  # ... and rewriting run.json
+    ("mid_write:model.zip", 16),  # the final model; step 20 is no checkpoint: 17..20 again
+]
+
+
+@pytest.mark.parametrize(("crashes", "steps", "every", "keep"), [
+    (INSIDE_A_CHECKPOINT, 12, 4, 1),
+    (AROUND_CHECKPOINTS, 20, 8, 2),
+], ids=["inside_a_checkpoint_write", "between_checkpoints_and_other_writes"])
+def test_killed_anywhere_a_run_resumes_from_the_newest_complete_checkpoint(tmp_path, one_thread, crashes, steps,
+                                                                            every, keep, capsys):
+    config = crash_config(tmp_path)
+    args = ["--timesteps", str(steps), "--checkpoint-every", str(every), "--keep-buffers", str(keep)]
+    whole, run = tmp_path / "whole", tmp_path / "run"
+    assert main(["train", "--config", config, "--log-dir", str(whole), *args]) == 0
+    first = "step:6" if crashes is INSIDE_A_CHECKPOINT else None
+    if first:  # a first kill between checkpoints leaves step 4 to resume from
+        train_killed(config, run, args, first, resume=False)
+    for index, (crash, resumes_from) in enumerate(crashes):
+        train_killed(config, run, args, crash, resume=index > 0 or first is not None)
+        assert latest_checkpoint(run)[0] == resumes_from, crash
+        assert (run / "run.json").exists() and read_csv(run / "actions.csv")  # whole files, never half of one
+    capsys.readouterr()
+    assert main(["train", "--config", config, "--log-dir", str(run), *args, "--resume"]) == 0
+    printed = capsys.readouterr().out
+    assert f"resumed from step {crashes[-1][1]}" in printed
+    assert ("removed 1 unfinished file" in printed) == crashes[-1][0].startswith("mid_write")
+    assert_same_run(run, whole, steps)
+    assert not list((run / "checkpoints").glob("*.partial")) and not list(run.glob("*.partial"))
+
+
+# -- damaged files ------------------------------------------------------------------------------
+def truncate(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+
+
+def empty(path: Path) -> None:
+    path.write_bytes(b"")
+
+
+def delete(path: Path) -> None:
+    path.unlink()
+
+
+def corrupt(path: Path) -> None:
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    path.write_bytes(bytes(data))
+
+
+DAMAGES = {"truncated": truncate, "emptied": empty, "deleted": delete, "corrupted": corrupt}
+FILES = {"model": "model_6_steps.zip", "replay_buffer": "model_replay_buffer_6_steps.pkl",
+         "state": "state_6_steps.pkl", "manifest": "manifest_6_steps.json"}
+DAMAGE_ARGS = ["--timesteps", "8", "--checkpoint-every", "3"]  # checkpoints at 3 and 6, two buffers kept
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory):
+    """A finished tiny run with checkpoints at steps 3 and 6: its logs are what a resume must write again."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    folder = tmp_path_factory.mktemp("finished")
+    config = tiny_config(folder, env_kwargs=SHORT_EPISODES)
+    assert main(["train", "--config", config, "--log-dir", str(folder / "run"), *DAMAGE_ARGS]) == 0
+    torch.set_num_threads(threads)
+    return config, folder / "run"
+
+
+@pytest.mark.parametrize("damage", DAMAGES)
+@pytest.mark.parametrize("role", FILES)
+def test_a_damaged_checkpoint_file_is_skipped_for_the_one_before(tmp_path, finished_run, one_thread, role, damage,
+                                                                  capsys):
+    config, finished = finished_run
+    run = tmp_path / "run"
+    shutil.copytree(finished, run)
+    DAMAGES[damage](run / "checkpoints" / FILES[role])
+    capsys.readouterr()
+    assert main(["train", "--config", config, "--log-dir", str(run), *DAMAGE_ARGS, "--resume"]) == 0
+    printed = capsys.readouterr().out
+    assert f"skipping the checkpoint of step 6: {FILES[role]}" in printed and "resumed from step 3" in printed
+    assert_same_run(run, finished, 8)
+    kept = {p.name for p in next((run / "checkpoints").glob("set_aside_*")).iterdir()}
+    assert kept == {name for name in FILES.values() if name != FILES[role] or damage != "deleted"}
+
+
+def test_nothing_complete_to_resume_from_is_a_clear_error(tmp_path, finished_run, capsys):
+    config, finished = finished_run
+    run = tmp_path / "run"
+    shutil.copytree(finished, run)
+    corrupt(run / "checkpoints" / "model_6_steps.zip")
+    truncate(run / "checkpoints" / "state_3_steps.pkl")
+    rows = read_csv(run / "actions.csv")
+    capsys.readouterr()
+    assert main(["train", "--config", config, "--log-dir", str(run), *DAMAGE_ARGS, "--resume"]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and "Traceback" not in error
+    assert "model_6_steps.zip differs from its manifest" in error and "state_3_steps.pkl has" in error
+    assert "train again without --resume" in error
+    assert read_csv(run / "actions.csv") == rows  # nothing touched
