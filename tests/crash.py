@@ -11,6 +11,9 @@ variable ``SB3_PUSHGRASP_TEST_CRASH`` says where to die:
 - ``before_publish:NAME``: a checkpoint's partial files are all written, NAME not yet renamed;
 - ``before_prune:``: a checkpoint is complete, older replay buffers not yet pruned.
 
+And one that does not kill: ``fill_disk:N:FOLDER``: after action N, a file in FOLDER fills its
+file system to within :data:`LEFT_FREE` bytes (the run's logs still fit, a checkpoint does not).
+
 The patches go in when the callback is made, before the run writes anything.
 """
 
@@ -28,6 +31,17 @@ import sb3_pushgrasp.experiments.checkpoints as checkpoints
 import sb3_pushgrasp.files as files
 
 VARIABLE = "SB3_PUSHGRASP_TEST_CRASH"
+LEFT_FREE = 256 * 1024  # bytes
+
+
+def fill_disk(folder: str) -> None:
+    """Fill ``folder``'s file system to within :data:`LEFT_FREE` bytes with ``filler.bin``."""
+    stats = os.statvfs(folder)
+    size = stats.f_bavail * stats.f_frsize - LEFT_FREE
+    with open(os.path.join(folder, "filler.bin"), "wb") as handle:
+        for _ in range(max(size, 0) // (1 << 20)):  # bounded: the free space in MiB
+            handle.write(bytes(1 << 20))
+        handle.write(bytes(max(size, 0) % (1 << 20)))
 
 
 def die() -> None:
@@ -78,7 +92,7 @@ def install(kind: str, argument: str) -> None:
         checkpoint_files.publish = _crashing_publish(checkpoint_files.publish, argument)
     elif kind == "before_prune":
         checkpoints.prune_replay_buffers = _crashing_prune(checkpoints.prune_replay_buffers)
-    elif kind != "step":
+    elif kind not in ("step", "fill_disk"):
         raise ValueError(f"{VARIABLE}: unknown crash point {kind!r}")
 
 
@@ -87,10 +101,13 @@ class CrashWhere(BaseCallback):
         super().__init__()
         kind, _, argument = os.environ.get(VARIABLE, "").partition(":")
         self.die_at_step = int(argument) if kind == "step" else None
+        self.fill_at_step, _, self.fill_folder = argument.partition(":") if kind == "fill_disk" else (None, "", "")
         if kind:
             install(kind, argument)
 
     def _on_step(self) -> bool:
         if self.num_timesteps == self.die_at_step:
             die()
+        if self.fill_at_step is not None and self.num_timesteps == int(self.fill_at_step):
+            fill_disk(self.fill_folder)
         return True

@@ -187,3 +187,107 @@ def test_nothing_complete_to_resume_from_is_a_clear_error(tmp_path, finished_run
     assert "model_6_steps.zip differs from its manifest" in error and "state_3_steps.pkl has" in error
     assert "train again without --resume" in error
     assert read_csv(run / "actions.csv") == rows  # nothing touched
+
+
+# -- a full disk ----------------------------------------------------------------------------------
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 48 MiB tmpfs of its own, so the disk can really fill up (mounting needs root, as CI has)."""
+    import subprocess
+
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=48m", "tmpfs", str(disk)], capture_output=True,
+                             text=True, timeout=60)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here (needs root): {mounted.stderr.strip()}")
+    yield disk
+    subprocess.run(["umount", str(disk)], check=True, timeout=60)
+
+
+def test_a_full_disk_stops_the_run_with_the_last_checkpoint_intact(tmp_path, small_disk, one_thread, monkeypatch,
+                                                                   capsys):
+    config = crash_config(tmp_path)
+    args = ["--timesteps", "12", "--checkpoint-every", "4"]
+    whole, run = tmp_path / "whole", small_disk / "run"
+    assert main(["train", "--config", config, "--log-dir", str(whole), *args]) == 0
+    monkeypatch.setenv(VARIABLE, f"fill_disk:6:{small_disk}")  # after step 6: the checkpoint of step 8 cannot fit
+    capsys.readouterr()
+    assert main(["train", "--config", config, "--log-dir", str(run), *args]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and "could not write the checkpoint of step 8" in error
+    assert "No space left on device" in error and "Earlier checkpoints are intact" in error
+    assert latest_checkpoint(run)[0] == 4 and not list((run / "checkpoints").glob("*.partial"))
+    assert not (run / "checkpoints" / "manifest_8_steps.json").exists()
+    (small_disk / "filler.bin").unlink()  # space freed: the same command with --resume goes on
+    monkeypatch.delenv(VARIABLE)
+    assert main(["train", "--config", config, "--log-dir", str(run), *args, "--resume"]) == 0
+    assert_same_run(run, whole, 12)
+
+
+# -- bad files given to the other commands -------------------------------------------------------------
+def test_cut_short_or_foreign_model_files_get_a_clear_error_everywhere(tmp_path, finished_run, capsys):
+    import zipfile
+
+    _, finished = finished_run
+    folder = tmp_path / "bad"
+    folder.mkdir()
+    shutil.copy(finished / "run.json", folder / "run.json")  # the env comes from it: only the model is bad
+    shutil.copy(finished / "actions.csv", folder / "actions.csv")
+    model = folder / "model.zip"
+    makers = {
+        "cut short": lambda: model.write_bytes((finished / "model.zip").read_bytes()[:5000]),
+        "a zip of something else": lambda: zipfile.ZipFile(model, "w").writestr("notes.txt", "not a model"),
+        "not a zip": lambda: model.write_text("hello"),
+    }
+    commands = {
+        "evaluate": ["evaluate", "--model", str(model), "--episodes", "1", "--output", str(tmp_path / "e.json")],
+        "visualize": ["visualize", "--model", str(model), "--output", str(tmp_path / "q.png")],
+        "record": ["record", "--model", str(model), "--output", str(tmp_path / "e.mp4"), "--max-actions", "1"],
+        "generalization": ["generalization", "--model", str(model), "--appearances", "1"],
+        "ship": ["ship", str(folder), "--output", str(tmp_path / "shipped" / "model.zip")],
+    }
+    for kind, make in makers.items():
+        make()
+        with pytest.raises(ValueError, match=r"model file .*model\.zip.* could not be loaded as a PushGraspDQN"):
+            PushGraspDQN.load(model)
+        for name, command in commands.items():
+            capsys.readouterr()
+            assert main(command) == 2, (kind, name)
+            error = capsys.readouterr().err
+            assert error.count("\n") == 1 and str(model) in error and "Traceback" not in error, (kind, name, error)
+    assert not (tmp_path / "shipped" / "model.zip").exists()  # nothing shipped
+
+
+def test_unreadable_run_json_and_an_old_replay_buffer(tmp_path, finished_run, one_thread, capsys):
+    import pickle
+
+    config, finished = finished_run
+    run = tmp_path / "run"
+    shutil.copytree(finished, run)
+    (run / "run.json").write_text('{"env_id": "PushGrasp-v0", "prof')  # cut short
+    capsys.readouterr()
+    assert main(["evaluate", "--model", str(run / "model.zip"), "--episodes", "1"]) == 2
+    assert "run.json' could not be read as JSON" in capsys.readouterr().err
+    # A resume rewrites run.json from its config, keeping the damaged one aside.
+    assert main(["train", "--config", config, "--log-dir", str(run), *DAMAGE_ARGS, "--resume"]) == 0
+    assert "kept as run.json.damaged" in capsys.readouterr().out
+    assert (run / "run.json.damaged").exists() and json_object(run / "run.json")["seed"] == 0
+    assert_same_run(run, finished, 8)
+    # A replay buffer pickled by a version without the arrays this one reads, in a checkpoint made
+    # before manifests (so nothing else rules it out): a clear error naming the file.
+    folder = run / "checkpoints"
+    buffer = pickle.loads((folder / "model_replay_buffer_6_steps.pkl").read_bytes())
+    del buffer.__dict__["obs_ids"]
+    (folder / "model_replay_buffer_6_steps.pkl").write_bytes(pickle.dumps(buffer))
+    for manifest in folder.glob("manifest_*_steps.json"):
+        manifest.unlink()
+    assert main(["train", "--config", config, "--log-dir", str(run), *DAMAGE_ARGS, "--resume"]) == 2
+    error = capsys.readouterr().err
+    assert "model_replay_buffer_6_steps.pkl' could not be loaded" in error and "lacks obs_ids" in error
+
+
+def json_object(path: Path) -> dict:
+    import json
+
+    return json.loads(path.read_text())

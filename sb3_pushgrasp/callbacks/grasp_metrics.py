@@ -138,6 +138,10 @@ class GraspMetricsCallback(BaseCallback):
             self._handle.flush()
 
     def _on_training_end(self) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Close the CSV log (training's end does; a run that failed calls it itself)."""
         if self._handle is not None:
             self._handle.close()
             self._handle = self._writer = None

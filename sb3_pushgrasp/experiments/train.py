@@ -172,14 +172,17 @@ def train(
     state = read_state(checkpoint[1], checkpoint[0]) if checkpoint is not None else None
     if state is not None:  # before the Monitor opens monitor.csv for appending
         truncate_lines(os.path.join(log_dir, "monitor.csv"), state.monitor_lines)
-    env = _training_env(env_id, config.env_kwargs, log_dir, seed, checkpoint is not None, env_process)
+    env, model = _training_env(env_id, config.env_kwargs, log_dir, seed, checkpoint is not None, env_process), None
     try:
         model = _resume(checkpoint, state, env, device, log_dir, metrics, checkpoints) if checkpoint is not None else \
             _new_model(config, env, seed, device, verbose, log_dir)
         _write_run_file(log_dir, config, profile, path, seed, total)
         interrupted = _learn(model, total, callbacks, checkpoints, fresh=checkpoint is None)
-    finally:
+    finally:  # every file the run holds open is closed, however it ended
         env.close()
+        metrics.close()
+        if getattr(model, "_logger", None) is not None:  # SB3 leaves its output files (TensorBoard's) open
+            model.logger.close()
     final = os.path.join(log_dir, "model.zip")
     if not interrupted:
         model.save(final)
