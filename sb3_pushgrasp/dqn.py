@@ -15,6 +15,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer, sample_newest_first
 from sb3_pushgrasp.exploration import explore_at_objects, heightmap_resolution
+from sb3_pushgrasp.failure_memory import predict_with_memory
 from sb3_pushgrasp.files import SafeModelFiles
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
@@ -374,15 +375,14 @@ class PushGraspDQN(SafeModelFiles, DQN):
             q = self.q_net(obs_tensor)
         return self._best(q.view(len(q), self.q_net.num_primitives, -1).cpu().numpy())
 
-    def predict(
-        self,
-        observation: np.ndarray | dict[str, np.ndarray],
-        state: tuple[np.ndarray, ...] | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = False,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        """Greedy with ``deterministic``; otherwise eps-greedy with the chosen exploration rule."""
-        if deterministic or self.exploration == "uniform":
+    def predict(self, observation: np.ndarray | dict[str, np.ndarray], state: tuple[np.ndarray, ...] | None = None,
+                episode_start: np.ndarray | None = None, deterministic: bool = False,
+                ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """Greedy with ``deterministic``, the failure memory riding in ``state`` (pass back what it returns,
+        :func:`~sb3_pushgrasp.failure_memory.predict_with_memory`); otherwise eps-greedy by the exploration rule."""
+        if deterministic:
+            return predict_with_memory(self.policy, observation, state, episode_start, heightmap_resolution(self.env))
+        if self.exploration == "uniform":
             return super().predict(observation, state, episode_start, deterministic)
         assert isinstance(observation, dict)
         vectorized = self.policy.is_vectorized_observation(observation)

@@ -201,8 +201,11 @@ def small_disk(tmp_path):
                              text=True, timeout=60)
     if mounted.returncode != 0:
         pytest.skip(f"cannot mount a tmpfs here (needs root): {mounted.stderr.strip()}")
-    yield disk
-    subprocess.run(["umount", str(disk)], check=True, timeout=60)
+    try:
+        yield disk
+    finally:  # a file still open in it (a failed test) must not keep it mounted: lazily then
+        if subprocess.run(["umount", str(disk)], capture_output=True, timeout=60).returncode != 0:
+            subprocess.run(["umount", "-l", str(disk)], check=True, timeout=60)
 
 
 def test_a_full_disk_stops_the_run_with_the_last_checkpoint_intact(tmp_path, small_disk, one_thread, monkeypatch,

@@ -83,3 +83,57 @@ def test_the_greedy_actor_never_repeats_what_changed_nothing_in_a_real_episode()
             break
     env.close()
     assert unchanged >= 1  # the untrained policy did meet a scene it left unchanged
+
+
+def test_predict_carries_the_memory_in_its_state_as_the_evaluation_protocol_acts():
+    """A user's own loop, ``model.predict(obs, state, episode_start, deterministic=True)`` with the
+    state passed back, takes exactly the evaluation protocol's actions; without a state it is the
+    plain argmax."""
+    import sb3_pushgrasp  # noqa: F401  (registers the ids)
+    from sb3_pushgrasp import PushGraspDQN
+
+    env = gym.make("PushGrasp-v0", heightmap_size=32, num_rotations=4, camera_image_size=(160, 120), num_objects=3)
+    model = PushGraspDQN("PushGraspPolicy", env, seed=0, policy_kwargs=dict(num_rotations=4, backbone="small"))
+    actor = GreedyActor(model, env)
+
+    def episode(choose) -> list[int]:
+        obs, _ = env.reset(seed=3)
+        taken = []
+        for step in range(8):
+            action = choose(obs, step == 0)
+            taken.append(action)
+            obs, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                break
+        return taken
+
+    protocol = episode(lambda obs, start: (actor.reset() if start else None) or actor(obs))
+    state = None
+
+    def user_loop(obs, start):
+        nonlocal state
+        action, state = model.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
+        return int(action)
+
+    assert episode(user_loop) == protocol
+    assert len(set(protocol)) < len(protocol) or len(protocol) == 8  # (the memory had something to do or not)
+    obs, _ = env.reset(seed=3)
+    plain, no_state = model.predict(obs, deterministic=True)
+    assert int(plain) == int(model.policy.q_maps(obs).argmax()) and no_state[2][0] == int(plain)
+    with pytest.raises(ValueError, match=r"state must be None or the state predict returned for 1 env"):
+        model.predict(obs, state=(np.zeros(3),), deterministic=True)
+    env.close()
+
+
+def test_a_batch_of_envs_keeps_one_memory_each_and_episode_start_clears_only_its_own():
+    memory = FailureMemory(SHAPE, RESOLUTION)
+    q = np.stack([_q_with_peak(1, 0, 10, 10), _q_with_peak(0, 2, 20, 5)])
+    height = np.zeros((2, 32, 32))
+    first, state = memory.choose_batch(q, height, memory.initial_state(2))
+    assert first.tolist() == [np.ravel_multi_index((1, 0, 10, 10), SHAPE), np.ravel_multi_index((0, 2, 20, 5), SHAPE)]
+    second, state = memory.choose_batch(q, height, state)  # nothing changed in either: both move on
+    assert (second != first).all() and state[0][0].any() and state[0][1].any()
+    third, after = memory.choose_batch(q, height, state, episode_start=np.array([True, False]))
+    assert third[0] == first[0] and not after[0][0].any()  # env 0 began again: nothing tried there
+    assert third[1] not in (first[1], second[1]) and after[0][1].sum() > state[0][1].sum()
+    assert state[0][0].any()  # the state passed in is left as it was

@@ -23,23 +23,13 @@ from sb3_pushgrasp.sim.scene_families import generate_scene
 from sb3_pushgrasp.sim.scene_spec import SceneSpec, object_shape
 from sb3_pushgrasp.sim.simulator import display_problem
 from sb3_pushgrasp.sim.tabletop import ActionOutcome, Tabletop
+from sb3_pushgrasp.vision.change import change_threshold_pixels, changed_pixels
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, Heightmap, WorkspaceBounds
 
-__all__ = ["PushGraspEnv", "change_threshold_pixels", "changed_pixels"]
+__all__ = ["PushGraspEnv", "change_threshold_pixels", "changed_pixels"]  # the change criterion: vision.change
 
-CHANGE_HEIGHT = 0.01  # metres: a pixel whose height moved more than this changed
 PUSH_CLEARANCE = 0.01  # push this far above the local support surface, metres
 RENDER_SIZE = (480, 360)
-
-
-def change_threshold_pixels(heightmap_size: int) -> int:
-    """Changed pixels that count as 'the scene changed': 300 at 224 x 224, scaled by area."""
-    return max(1, round(300 * (heightmap_size / 224) ** 2))
-
-
-def changed_pixels(before: np.ndarray, after: np.ndarray) -> int:
-    """Pixels whose height moved by more than ``CHANGE_HEIGHT`` between two height maps of one shape."""
-    return int(np.count_nonzero(np.abs(after - before) > CHANGE_HEIGHT))
 
 
 class PushGraspEnv(gym.Env):

@@ -1,0 +1,151 @@
+"""The failure memory: a frozen Q-policy that does not repeat what changed nothing.
+
+A greedy policy whose weights no longer change sees the same height map after an action that
+changed nothing (a grasp whose fingers met a neighbour, a push into a wall) and so picks the same
+action again, until the env truncates the episode after ``max_no_change`` such actions. VPG, which
+the paper builds on, avoids that by learning online after every test action; a real controller
+remembers what it just tried. The memory keeps, while the scene stays unchanged, the actions
+tried in it and masks each, with its neighbourhood (the same primitive, rotations within
+±``NEIGHBOUR_ROTATIONS``, pixels within ``NEIGHBOUR_RADIUS``), before the argmax; a change clears
+it; where everything is masked the plain argmax acts. "Changed" is the env's criterion
+(:mod:`sb3_pushgrasp.vision.change`, docs/design.md §6).
+
+Its state is three arrays with one row per env (:data:`MemoryState`), so it rides in SB3's
+``predict(observation, state, episode_start, deterministic=True)`` as a recurrent policy's hidden
+state does: ``PushGraspDQN.predict`` acts through :func:`predict_with_memory`, and the evaluation
+protocol (:class:`~sb3_pushgrasp.experiments.failure_memory.GreedyActor`) through the same
+:class:`FailureMemory`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sb3_pushgrasp.vision.change import change_threshold_pixels, changed_pixels
+from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS
+
+__all__ = ["NEIGHBOUR_RADIUS", "NEIGHBOUR_ROTATIONS", "FailureMemory", "MemoryState", "predict_with_memory"]
+
+NEIGHBOUR_ROTATIONS = 1  # rotation steps either side of a tried action that are masked with it
+NEIGHBOUR_RADIUS = 0.02  # metres: pixels this close to a tried action's pixel are masked with it
+
+# Per env b: masked[b] (P, R, S, S) bool, the actions masked; last_height[b] (S, S) float32 metres,
+# the height map the last action was chosen on; last_action[b] int64, that action (-1: none yet).
+MemoryState = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+class FailureMemory:
+    """Masks, per env and episode, the actions tried since the scene last changed.
+
+    :param shape: the Q maps' ``(P, R, S, S)`` (primitives, rotations, heightmap pixels per side).
+    :param resolution: metres per heightmap pixel (default: the default workspace's width / S).
+    """
+
+    def __init__(self, shape: tuple[int, ...], resolution: float | None = None) -> None:
+        if len(shape) != 4 or shape[2] != shape[3] or min(shape) < 1:
+            raise ValueError(f"shape must be the Q maps' (P, R, S, S), got {shape!r}")
+        resolution = (DEFAULT_BOUNDS.x[1] - DEFAULT_BOUNDS.x[0]) / shape[2] if resolution is None else resolution
+        if not resolution > 0:
+            raise ValueError(f"resolution must be positive metres per pixel, got {resolution!r}")
+        self.shape = tuple(int(n) for n in shape)
+        self.change_pixels = change_threshold_pixels(self.shape[2])
+        radius = int(NEIGHBOUR_RADIUS / resolution)
+        rows, cols = np.mgrid[-radius:radius + 1, -radius:radius + 1]
+        inside = rows ** 2 + cols ** 2 <= (NEIGHBOUR_RADIUS / resolution) ** 2
+        self._disc = (rows[inside], cols[inside])
+        self.state = self.initial_state(1)
+
+    # -- one env (the evaluation protocol) ----------------------------------------------------------
+    @property
+    def masked(self) -> np.ndarray:
+        """The actions masked now, ``(P, R, S, S)`` bool."""
+        return self.state[0][0]
+
+    def reset(self) -> None:
+        """A new episode: nothing tried yet."""
+        self.state = self.initial_state(1)
+
+    def choose(self, q: np.ndarray, height: np.ndarray) -> int:
+        """The flat action of the highest Q not masked (the highest of all where all are).
+
+        :param q: Q maps ``(P, R, S, S)``.
+        :param height: the observation's height map ``(S, S)`` or ``(1, S, S)``, metres.
+        """
+        actions, self.state = self.choose_batch(np.asarray(q)[None], np.asarray(height)[None], self.state)
+        return int(actions[0])
+
+    # -- a batch of envs (predict's state) ------------------------------------------------------------
+    def initial_state(self, envs: int) -> MemoryState:
+        """Nothing tried yet, for ``envs`` envs."""
+        return (np.zeros((envs, *self.shape), dtype=bool), np.zeros((envs, *self.shape[2:]), dtype=np.float32),
+                np.full(envs, -1, dtype=np.int64))
+
+    def check_state(self, state: Any, envs: int) -> MemoryState:
+        """``state`` as :data:`MemoryState` for ``envs`` envs; ``ValueError`` where it is not what predict returned."""
+        expected = self.initial_state(envs)
+        fits = (isinstance(state, tuple) and len(state) == 3
+                and all(isinstance(a, np.ndarray) and a.shape == e.shape and a.dtype == e.dtype
+                        for a, e in zip(state, expected, strict=True)))
+        if not fits:
+            shapes = [(a.shape, str(a.dtype)) for a in expected]
+            raise ValueError(f"state must be None or the state predict returned for {envs} env(s): three arrays "
+                             f"{shapes}; got {type(state).__name__}")
+        return state
+
+    def choose_batch(self, q: np.ndarray, height: np.ndarray, state: MemoryState,
+                     episode_start: np.ndarray | None = None) -> tuple[np.ndarray, MemoryState]:
+        """One action per env and the new state (``state`` is not changed).
+
+        :param q: Q maps ``(B, P, R, S, S)``.
+        :param height: height maps ``(B, S, S)`` or ``(B, 1, S, S)``, metres.
+        :param episode_start: ``(B,)`` bool, where an episode began: that env's memory starts empty.
+        """
+        envs = len(q)
+        masked, last_height, last_action = (a.copy() for a in self.check_state(state, envs))
+        q = np.asarray(q).reshape(envs, *self.shape)
+        height = np.asarray(height, dtype=np.float32).reshape(envs, *self.shape[2:])
+        starts = np.zeros(envs, dtype=bool) if episode_start is None else np.asarray(episode_start, bool).reshape(envs)
+        actions = np.empty(envs, dtype=np.int64)
+        for env in range(envs):
+            if starts[env]:
+                masked[env], last_action[env] = False, -1
+            self._observe(masked[env], last_height[env], int(last_action[env]), height[env])
+            free = np.where(masked[env], -np.inf, q[env])
+            actions[env] = free.argmax() if not masked[env].all() else q[env].argmax()
+        return actions, (masked, height.copy(), actions.copy())
+
+    def _observe(self, masked: np.ndarray, last_height: np.ndarray, last_action: int, height: np.ndarray) -> None:
+        """Mask the last action if the scene did not change since it, else forget every mask."""
+        if last_action < 0:
+            return
+        if changed_pixels(last_height, height) > self.change_pixels:
+            masked[:] = False
+        else:
+            self._mask_around(masked, last_action)
+
+    def _mask_around(self, masked: np.ndarray, action: int) -> None:
+        primitive, rotation, row, col = np.unravel_index(action, self.shape)
+        rotations = self.shape[1]
+        size = self.shape[2]
+        rows, cols = row + self._disc[0], col + self._disc[1]
+        inside = (rows >= 0) & (rows < size) & (cols >= 0) & (cols < size)
+        for step in range(-NEIGHBOUR_ROTATIONS, NEIGHBOUR_ROTATIONS + 1):
+            masked[primitive, (rotation + step) % rotations, rows[inside], cols[inside]] = True
+
+
+def predict_with_memory(policy: Any, observation: dict[str, np.ndarray], state: MemoryState | None,
+                        episode_start: np.ndarray | None, resolution: float | None = None,
+                        ) -> tuple[np.ndarray, MemoryState]:
+    """SB3's deterministic ``predict`` for a policy with ``q_maps`` (``PushGraspPolicy``), the failure
+    memory riding in ``state``: ``(actions, state)``, one action per env (a scalar array for one
+    observation without a batch axis). ``state`` None: nothing tried yet (then the action is the
+    plain argmax); pass back what it returned, with ``episode_start`` where an episode began."""
+    vectorized = policy.is_vectorized_observation(observation)
+    batch = observation if vectorized else {key: np.asarray(value)[None] for key, value in observation.items()}
+    q = policy.q_maps(batch)
+    memory = FailureMemory(q.shape[1:], resolution)
+    state = memory.initial_state(len(q)) if state is None else state
+    actions, state = memory.choose_batch(q, batch["height"], state, episode_start)
+    return (actions if vectorized else actions[0]), state
