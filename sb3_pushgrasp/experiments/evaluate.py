@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from sb3_pushgrasp.callbacks.grasp_metrics import episode_scores
+from sb3_pushgrasp.files import write_text_atomically
 from sb3_pushgrasp.experiments.paths import portable_path
 
 __all__ = ["EVAL_SEED_OFFSET", "EpisodeStats", "evaluate", "format_suite_table", "format_table", "load_model",
@@ -219,7 +220,6 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
     if len(files) > 1:
         result["per_file"] = per_file
     output = output or DEFAULT_OUTPUT
-    with open(output, "w", encoding="utf-8") as handle:
-        json.dump(result, handle, indent=2, default=str)
+    write_text_atomically(output, json.dumps(result, indent=2, default=str))  # a crash keeps an older one whole
     result["output"] = output
     return result
