@@ -10,7 +10,11 @@ tried in it and masks each, with its neighbourhood (the same primitive, rotation
 it; where everything is masked the plain argmax acts. "Changed" is the env's criterion
 (:mod:`sb3_pushgrasp.vision.change`, docs/design.md §6).
 
-Its state is three arrays with one row per env (:data:`MemoryState`), so it rides in SB3's
+With ``push_after`` (opt-in; None, the protocol's default, leaves it off), a scene that refused
+that many grasps in a row without changing gets the best push not yet tried instead of another
+grasp: a controller that failed to close on the same group twice moves it.
+
+Its state is four arrays with one row per env (:data:`MemoryState`), so it rides in SB3's
 ``predict(observation, state, episode_start, deterministic=True)`` as a recurrent policy's hidden
 state does: ``PushGraspDQN.predict`` acts through :func:`predict_with_memory`, and the evaluation
 protocol (:class:`~sb3_pushgrasp.experiments.failure_memory.GreedyActor`) through the same
@@ -32,8 +36,9 @@ NEIGHBOUR_ROTATIONS = 1  # rotation steps either side of a tried action that are
 NEIGHBOUR_RADIUS = 0.02  # metres: pixels this close to a tried action's pixel are masked with it
 
 # Per env b: masked[b] (P, R, S, S) bool, the actions masked; last_height[b] (S, S) float32 metres,
-# the height map the last action was chosen on; last_action[b] int64, that action (-1: none yet).
-MemoryState = tuple[np.ndarray, np.ndarray, np.ndarray]
+# the height map the last action was chosen on; last_action[b] int64, that action (-1: none yet);
+# refused[b] int64, the grasps in a row that changed nothing since the scene last changed.
+MemoryState = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 class FailureMemory:
@@ -41,11 +46,17 @@ class FailureMemory:
 
     :param shape: the Q maps' ``(P, R, S, S)`` (primitives, rotations, heightmap pixels per side).
     :param resolution: metres per heightmap pixel (default: the default workspace's width / S).
+    :param push_after: after this many refused grasps in a row in an unchanged scene, the best
+        untried push (primitive 0 of ``("push", "grasp")``); None: off. Needs both primitives.
     """
 
-    def __init__(self, shape: tuple[int, ...], resolution: float | None = None) -> None:
+    def __init__(self, shape: tuple[int, ...], resolution: float | None = None, push_after: int | None = None) -> None:
         if len(shape) != 4 or shape[2] != shape[3] or min(shape) < 1:
             raise ValueError(f"shape must be the Q maps' (P, R, S, S), got {shape!r}")
+        if push_after is not None and (push_after < 1 or shape[0] != 2):
+            raise ValueError(f"push_after must be None or >= 1 with push and grasp maps (P = 2), got {push_after!r} "
+                             f"with P = {shape[0]}")
+        self.push_after = push_after
         resolution = (DEFAULT_BOUNDS.x[1] - DEFAULT_BOUNDS.x[0]) / shape[2] if resolution is None else resolution
         if not resolution > 0:
             raise ValueError(f"resolution must be positive metres per pixel, got {resolution!r}")
@@ -80,17 +91,17 @@ class FailureMemory:
     def initial_state(self, envs: int) -> MemoryState:
         """Nothing tried yet, for ``envs`` envs."""
         return (np.zeros((envs, *self.shape), dtype=bool), np.zeros((envs, *self.shape[2:]), dtype=np.float32),
-                np.full(envs, -1, dtype=np.int64))
+                np.full(envs, -1, dtype=np.int64), np.zeros(envs, dtype=np.int64))
 
     def check_state(self, state: Any, envs: int) -> MemoryState:
         """``state`` as :data:`MemoryState` for ``envs`` envs; ``ValueError`` where it is not what predict returned."""
         expected = self.initial_state(envs)
-        fits = (isinstance(state, tuple) and len(state) == 3
+        fits = (isinstance(state, tuple) and len(state) == len(expected)
                 and all(isinstance(a, np.ndarray) and a.shape == e.shape and a.dtype == e.dtype
                         for a, e in zip(state, expected, strict=True)))
         if not fits:
             shapes = [(a.shape, str(a.dtype)) for a in expected]
-            raise ValueError(f"state must be None or the state predict returned for {envs} env(s): three arrays "
+            raise ValueError(f"state must be None or the state predict returned for {envs} env(s): arrays "
                              f"{shapes}; got {type(state).__name__}")
         return state
 
@@ -103,27 +114,36 @@ class FailureMemory:
         :param episode_start: ``(B,)`` bool, where an episode began: that env's memory starts empty.
         """
         envs = len(q)
-        masked, last_height, last_action = (a.copy() for a in self.check_state(state, envs))
+        masked, last_height, last_action, refused = (a.copy() for a in self.check_state(state, envs))
         q = np.asarray(q).reshape(envs, *self.shape)
         height = np.asarray(height, dtype=np.float32).reshape(envs, *self.shape[2:])
         starts = np.zeros(envs, dtype=bool) if episode_start is None else np.asarray(episode_start, bool).reshape(envs)
         actions = np.empty(envs, dtype=np.int64)
         for env in range(envs):
             if starts[env]:
-                masked[env], last_action[env] = False, -1
-            self._observe(masked[env], last_height[env], int(last_action[env]), height[env])
-            free = np.where(masked[env], -np.inf, q[env])
-            actions[env] = free.argmax() if not masked[env].all() else q[env].argmax()
-        return actions, (masked, height.copy(), actions.copy())
+                masked[env], last_action[env], refused[env] = False, -1, 0
+            refused[env] = self._observe(masked[env], last_height[env], int(last_action[env]), height[env], refused[env])
+            actions[env] = self._best(q[env], masked[env], int(refused[env]))
+        return actions, (masked, height.copy(), actions.copy(), refused)
 
-    def _observe(self, masked: np.ndarray, last_height: np.ndarray, last_action: int, height: np.ndarray) -> None:
-        """Mask the last action if the scene did not change since it, else forget every mask."""
+    def _best(self, q: np.ndarray, masked: np.ndarray, refused: int) -> int:
+        """The highest Q not masked (of all where all are), over pushes only once ``push_after`` grasps were refused."""
+        if self.push_after is not None and refused >= self.push_after and not masked[0].all():
+            return int(np.where(masked[0], -np.inf, q[0]).argmax())  # push maps come first in the flat order
+        return int(np.where(masked, -np.inf, q).argmax() if not masked.all() else q.argmax())
+
+    def _observe(self, masked: np.ndarray, last_height: np.ndarray, last_action: int, height: np.ndarray,
+                 refused: int) -> int:
+        """Mask the last action if the scene did not change since it, else forget every mask; returns
+        the refused grasps in a row now."""
         if last_action < 0:
-            return
+            return 0
         if changed_pixels(last_height, height) > self.change_pixels:
             masked[:] = False
-        else:
-            self._mask_around(masked, last_action)
+            return 0
+        self._mask_around(masked, last_action)
+        is_grasp = np.unravel_index(last_action, self.shape)[0] == self.shape[0] - 1
+        return refused + 1 if is_grasp else refused
 
     def _mask_around(self, masked: np.ndarray, action: int) -> None:
         primitive, rotation, row, col = np.unravel_index(action, self.shape)
@@ -137,7 +157,7 @@ class FailureMemory:
 
 def predict_with_memory(policy: Any, observation: dict[str, np.ndarray], state: MemoryState | None,
                         episode_start: np.ndarray | None, resolution: float | None = None,
-                        ) -> tuple[np.ndarray, MemoryState]:
+                        push_after: int | None = None) -> tuple[np.ndarray, MemoryState]:
     """SB3's deterministic ``predict`` for a policy with ``q_maps`` (``PushGraspPolicy``), the failure
     memory riding in ``state``: ``(actions, state)``, one action per env (a scalar array for one
     observation without a batch axis). ``state`` None: nothing tried yet (then the action is the
@@ -145,7 +165,7 @@ def predict_with_memory(policy: Any, observation: dict[str, np.ndarray], state: 
     vectorized = policy.is_vectorized_observation(observation)
     batch = observation if vectorized else {key: np.asarray(value)[None] for key, value in observation.items()}
     q = policy.q_maps(batch)
-    memory = FailureMemory(q.shape[1:], resolution)
+    memory = FailureMemory(q.shape[1:], resolution, push_after)
     state = memory.initial_state(len(q)) if state is None else state
     actions, state = memory.choose_batch(q, batch["height"], state, episode_start)
     return (actions if vectorized else actions[0]), state

@@ -137,3 +137,23 @@ def test_a_batch_of_envs_keeps_one_memory_each_and_episode_start_clears_only_its
     assert third[0] == first[0] and not after[0][0].any()  # env 0 began again: nothing tried there
     assert third[1] not in (first[1], second[1]) and after[0][1].sum() > state[0][1].sum()
     assert state[0][0].any()  # the state passed in is left as it was
+
+
+def test_push_after_refused_grasps_takes_the_best_untried_push_until_the_scene_changes():
+    memory = FailureMemory(SHAPE, RESOLUTION, push_after=2)
+    q = np.random.default_rng(1).uniform(0.0, 0.5, SHAPE)
+    q[1] += 1.0  # every grasp above every push, as a push network that learnt pushes seldom pay
+    q[0, 3, 5, 7] = 0.9  # the best push
+    height = np.zeros((32, 32))
+    first, second = memory.choose(q, height), memory.choose(q, height)
+    assert np.unravel_index(first, SHAPE)[0] == np.unravel_index(second, SHAPE)[0] == 1  # two grasps, refused
+    assert memory.choose(q, height) == np.ravel_multi_index((0, 3, 5, 7), SHAPE)  # then the best push
+    third_push = memory.choose(q, height)  # that push changed nothing either: the next best untried push
+    assert np.unravel_index(third_push, SHAPE)[0] == 0 and third_push != np.ravel_multi_index((0, 3, 5, 7), SHAPE)
+    changed = height.copy()
+    changed.reshape(-1)[:change_threshold_pixels(32) + 1] = 0.05
+    assert np.unravel_index(memory.choose(q, changed), SHAPE)[0] == 1  # a new scene: grasps first again
+    plain = FailureMemory(SHAPE, RESOLUTION)  # the protocol's default: grasps on, whatever was refused
+    assert all(np.unravel_index(plain.choose(q, height), SHAPE)[0] == 1 for _ in range(4))
+    with pytest.raises(ValueError, match=r"push_after must be None or >= 1 with push and grasp maps"):
+        FailureMemory((1, 4, 32, 32), RESOLUTION, push_after=2)

@@ -123,6 +123,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--no-failure-memory", action="store_true",
                           help="the bare greedy policy: may repeat an action that changed nothing (default: no "
                                "action is tried again, with its neighbours, until the scene changes)")
+    evaluate.add_argument("--push-after-failed-grasps", type=int, metavar="K",
+                          help="after K grasps in a row that changed nothing, the best untried push (not the "
+                               "protocol: recorded in the JSON, never reused by the sweep; default: off)")
     evaluate.set_defaults(handler=handlers.evaluate_command)
 
     general = command("generalization", "the paper's Table I: novel shapes in 1U+5K, 3U+3K, 5U+1K")

@@ -25,14 +25,16 @@ class GreedyActor:
     :param model: an SB3 model whose policy has ``q_maps`` (``PushGraspPolicy``).
     :param env: the :class:`~sb3_pushgrasp.envs.PushGraspEnv` it acts in, wrapped or not: its
         heightmap grid sizes the neighbourhood.
+    :param push_after: the memory's ``push_after`` (None, the protocol: off).
     """
 
-    def __init__(self, model: Any, env: Any, memory: bool = True) -> None:
+    def __init__(self, model: Any, env: Any, memory: bool = True, push_after: int | None = None) -> None:
         self.model = model
         self.memory: FailureMemory | None = None
         if memory:
             grid, net = env.unwrapped.world.grid, model.policy.q_net
-            self.memory = FailureMemory((net.num_primitives, net.num_rotations, grid.size, grid.size), grid.resolution)
+            self.memory = FailureMemory((net.num_primitives, net.num_rotations, grid.size, grid.size), grid.resolution,
+                                        push_after)
 
     def reset(self) -> None:
         if self.memory is not None:

@@ -113,7 +113,8 @@ def finished_evaluation(output: str, model_path: str, seed: int, episodes: int) 
     per_scene = [summary.get("episodes", 0)] if "per_file" not in summary else \
         [entry.get("episodes", 0) for entry in summary["per_file"].values()]
     same_model = same_file_path(summary.get("model"), model_path) and summary.get("seed") == seed
-    same_protocol = summary.get("failure_memory") is True  # evaluations before the memory (docs/design.md §9) are redone
+    same_protocol = (summary.get("failure_memory") is True  # evaluations before the memory (docs/design.md §9) are redone
+                     and summary.get("push_after_failed_grasps") is None)
     return summary if same_model and same_protocol and min(per_scene, default=0) >= episodes else None
 
 
