@@ -317,6 +317,7 @@ def test_evaluate_challenging_plays_every_file_and_tables_them(tmp_path, capsys)
     result = json.loads(output.read_text())
     names = [os.path.splitext(os.path.basename(p))[0] for p in challenging_suite()]
     assert list(result["per_file"]) == names and result["episodes"] == len(names)
+    assert result["env_kwargs"]["scenario"] == os.path.relpath(challenging_suite()[0])  # no machine path
     assert all(name in printed for name in names) and "| total |" in printed
 
 

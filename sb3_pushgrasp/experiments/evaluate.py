@@ -71,7 +71,7 @@ def print_episode(label: str) -> Callable[[int, int, EpisodeStats, list[EpisodeS
 
 def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: int = 1000, scene: Any = None,
                  on_episode: Callable[[int, int, EpisodeStats, list[EpisodeStats]], None] | None = None,
-                 memory: bool = True, push_after: int | None = None) -> list[EpisodeStats]:
+                 memory: bool = True, push_after: int | None = None, actor: Any = None) -> list[EpisodeStats]:
     """Greedy episodes on seeds ``seed + EVAL_SEED_OFFSET + k``; each ends when the env says so.
 
     :param scene: a :class:`~sb3_pushgrasp.sim.scenes.SceneSpec` to play in every episode: as it
@@ -81,10 +81,12 @@ def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: in
         repeated in a scene it did not change); ``False``: the bare greedy policy.
     :param push_after: the memory's best untried push after this many refused grasps in an unchanged
         scene (:class:`~sb3_pushgrasp.failure_memory.FailureMemory`); None (the protocol): off.
+    :param actor: what acts instead of the protocol's ``GreedyActor(model, env, memory, push_after)``:
+        ``reset()`` at each episode start, ``actor(obs) -> action``.
     """
     from sb3_pushgrasp.experiments.failure_memory import GreedyActor
 
-    act = GreedyActor(model, env, memory, push_after)
+    act = actor if actor is not None else GreedyActor(model, env, memory, push_after)
     results: list[EpisodeStats] = []
     for k in range(episodes):
         episode_seed = seed + EVAL_SEED_OFFSET + k
@@ -217,6 +219,8 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
                                  memory=memory, push_after=push_after)
     finally:
         env.close()
+    if files:  # the first file's path, as run files name paths (never a machine's absolute path)
+        kwargs = {**kwargs, "scenario": portable_path(kwargs["scenario"])}
     result = {"model": portable_path(model_path), "env_id": env_id, "env_kwargs": kwargs, "seed": seed,
               "scenario": scenario, "failure_memory": memory, **summarize(stats),
               "per_episode": [asdict(s) for s in stats]}
