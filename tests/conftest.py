@@ -30,3 +30,14 @@ def table():
 def add_object(world: Tabletop, name: str, shape: str, x: float, y: float, yaw: float = 0.0) -> int:
     """Put a catalogue shape on the table at (x, y) and let it settle; returns its body id."""
     return world.add_object(name, shape, x, y, yaw)
+
+
+# The longest tests first (measured with --durations): pytest-xdist hands tests out in collection
+# order, so one long test started last would keep the run waiting on one worker at the end.
+RUN_FIRST = ("test_sweep.py::", "test_zoo.py::", "test_crash.py::test_killed", "test_hand.py::test_every_shape",
+             "test_toolkit.py::test_generalization_and_ablation_commands")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    items.sort(key=lambda item: next((rank for rank, prefix in enumerate(RUN_FIRST)
+                                      if item.nodeid.split("/")[-1].startswith(prefix)), len(RUN_FIRST)))
