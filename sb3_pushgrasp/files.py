@@ -119,9 +119,10 @@ def remove_partial_files(folder: str | os.PathLike) -> list[Path]:
 
 
 class SafeModelFiles:
-    """A mixin for an SB3 algorithm (``class PushGraspDQN(SafeModelFiles, DQN)``): ``save`` to a path
-    writes atomically (:func:`write_atomically`: a crash mid-write keeps the earlier file), and
-    ``load`` of a missing, cut-short or foreign file raises ``ValueError`` naming the file.
+    """A mixin for an SB3 algorithm (``class PushGraspDQN(SafeModelFiles, DQN)``): ``save`` and
+    ``save_replay_buffer`` to a path write atomically (:func:`write_atomically`: a crash mid-write
+    keeps the earlier file), and ``load`` / ``load_replay_buffer`` of a missing, cut-short or
+    foreign file raise ``ValueError`` naming the file.
 
     Loading unpickles code (SB3's caution): load only your own or trusted files."""
 
@@ -133,6 +134,16 @@ class SafeModelFiles:
         target = Path(path) if Path(path).suffix else Path(f"{path}.zip")
         target.parent.mkdir(parents=True, exist_ok=True)
         write_atomically(target, lambda handle: super(SafeModelFiles, self).save(handle, exclude, include))  # type: ignore[misc]
+
+    def save_replay_buffer(self, path: Any) -> None:
+        """SB3's ``save_replay_buffer``; a path (``.pkl`` added where it has no suffix) is written atomically,
+        so SB3's and RL-Zoo's ``CheckpointCallback`` never leave half a buffer."""
+        if not isinstance(path, (str, os.PathLike)):
+            super().save_replay_buffer(path)  # type: ignore[misc]
+            return
+        target = Path(path) if Path(path).suffix else Path(f"{path}.pkl")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        write_atomically(target, lambda handle: super(SafeModelFiles, self).save_replay_buffer(handle))  # type: ignore[misc]
 
     def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
         """SB3's ``load_replay_buffer``; a damaged pickle, or a buffer of other spaces, is a ``ValueError`` naming it."""

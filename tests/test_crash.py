@@ -294,3 +294,24 @@ def json_object(path: Path) -> dict:
     import json
 
     return json.loads(path.read_text())
+
+
+def test_model_and_buffer_saves_keep_the_earlier_file_when_the_disk_is_full(finished_run, small_disk):
+    """PushGraspDQN.save and save_replay_buffer (what SB3's and RL-Zoo's CheckpointCallback call) write
+    atomically: on a full disk the earlier file stays whole and no partial file is left."""
+    from crash import fill_disk
+
+    _, finished = finished_run
+    model = PushGraspDQN.load(finished / "model.zip")
+    model.save(small_disk / "model")  # no suffix: SB3's names, model.zip and buffer.pkl
+    model.save_replay_buffer(small_disk / "buffer")
+    saved = {name: (small_disk / name).read_bytes() for name in ("model.zip", "buffer.pkl")}
+    assert saved["model.zip"][:2] == b"PK" and PushGraspDQN.load(small_disk / "model.zip").num_timesteps == 8
+    fill_disk(str(small_disk))
+    (small_disk / "filler2.bin").write_bytes(bytes(int(os.statvfs(small_disk).f_bavail * os.statvfs(small_disk).f_frsize)))
+    with pytest.raises(OSError):
+        model.save(small_disk / "model.zip")
+    with pytest.raises(OSError):
+        model.save_replay_buffer(small_disk / "buffer.pkl")
+    assert {name: (small_disk / name).read_bytes() for name in saved} == saved
+    assert not list(small_disk.glob("*.partial"))
