@@ -91,18 +91,17 @@ AROUND_CHECKPOINTS = [  # in the order a resume writes: monitor.csv, actions.csv
 ]
 
 
-@pytest.mark.parametrize(("crashes", "steps", "every", "keep"), [
-    (INSIDE_A_CHECKPOINT, 12, 4, 1),
-    (AROUND_CHECKPOINTS, 20, 8, 2),
+@pytest.mark.parametrize(("first", "crashes", "steps", "every", "keep"), [
+    ("step:6", INSIDE_A_CHECKPOINT, 12, 4, 1),  # the first kill leaves step 4 to resume from
+    (None, AROUND_CHECKPOINTS, 20, 8, 2),
 ], ids=["inside_a_checkpoint_write", "between_checkpoints_and_other_writes"])
-def test_killed_anywhere_a_run_resumes_from_the_newest_complete_checkpoint(tmp_path, one_thread, crashes, steps,
-                                                                            every, keep, capsys):
+def test_killed_anywhere_a_run_resumes_from_the_newest_complete_checkpoint(tmp_path, one_thread, first, crashes,
+                                                                            steps, every, keep, capsys):
     config = crash_config(tmp_path)
     args = ["--timesteps", str(steps), "--checkpoint-every", str(every), "--keep-buffers", str(keep)]
     whole, run = tmp_path / "whole", tmp_path / "run"
     assert main(["train", "--config", config, "--log-dir", str(whole), *args]) == 0
-    first = "step:6" if crashes is INSIDE_A_CHECKPOINT else None
-    if first:  # a first kill between checkpoints leaves step 4 to resume from
+    if first is not None:
         train_killed(config, run, args, first, resume=False)
     for index, (crash, resumes_from) in enumerate(crashes):
         train_killed(config, run, args, crash, resume=index > 0 or first is not None)
@@ -149,10 +148,12 @@ def finished_run(tmp_path_factory):
 
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
-    folder = tmp_path_factory.mktemp("finished")
-    config = tiny_config(folder, env_kwargs=SHORT_EPISODES)
-    assert main(["train", "--config", config, "--log-dir", str(folder / "run"), *DAMAGE_ARGS]) == 0
-    torch.set_num_threads(threads)
+    try:
+        folder = tmp_path_factory.mktemp("finished")
+        config = tiny_config(folder, env_kwargs=SHORT_EPISODES)
+        assert main(["train", "--config", config, "--log-dir", str(folder / "run"), *DAMAGE_ARGS]) == 0
+    finally:
+        torch.set_num_threads(threads)
     return config, folder / "run"
 
 
