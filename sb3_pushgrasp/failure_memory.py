@@ -88,19 +88,25 @@ class FailureMemory:
         return int(actions[0])
 
     # -- a batch of envs (predict's state) ------------------------------------------------------------
+    def _layout(self, envs: int) -> list[tuple[tuple[int, ...], np.dtype]]:
+        """Shape and dtype of each :data:`MemoryState` array for ``envs`` envs."""
+        return [((envs, *self.shape), np.dtype(bool)), ((envs, *self.shape[2:]), np.dtype(np.float32)),
+                ((envs,), np.dtype(np.int64)), ((envs,), np.dtype(np.int64))]
+
     def initial_state(self, envs: int) -> MemoryState:
         """Nothing tried yet, for ``envs`` envs."""
-        return (np.zeros((envs, *self.shape), dtype=bool), np.zeros((envs, *self.shape[2:]), dtype=np.float32),
-                np.full(envs, -1, dtype=np.int64), np.zeros(envs, dtype=np.int64))
+        masked, last_height, last_action, refused = (np.zeros(shape, dtype) for shape, dtype in self._layout(envs))
+        last_action[:] = -1
+        return masked, last_height, last_action, refused
 
     def check_state(self, state: Any, envs: int) -> MemoryState:
         """``state`` as :data:`MemoryState` for ``envs`` envs; ``ValueError`` where it is not what predict returned."""
-        expected = self.initial_state(envs)
-        fits = (isinstance(state, tuple) and len(state) == len(expected)
-                and all(isinstance(a, np.ndarray) and a.shape == e.shape and a.dtype == e.dtype
-                        for a, e in zip(state, expected, strict=True)))
+        layout = self._layout(envs)
+        fits = (isinstance(state, tuple) and len(state) == len(layout)
+                and all(isinstance(a, np.ndarray) and (a.shape, a.dtype) == expected
+                        for a, expected in zip(state, layout, strict=True)))
         if not fits:
-            shapes = [(a.shape, str(a.dtype)) for a in expected]
+            shapes = [(shape, str(dtype)) for shape, dtype in layout]
             raise ValueError(f"state must be None or the state predict returned for {envs} env(s): arrays "
                              f"{shapes}; got {type(state).__name__}")
         return state
@@ -157,7 +163,7 @@ class FailureMemory:
 
 def predict_with_memory(policy: Any, observation: dict[str, np.ndarray], state: MemoryState | None,
                         episode_start: np.ndarray | None, resolution: float | None = None,
-                        push_after: int | None = None) -> tuple[np.ndarray, MemoryState]:
+                        ) -> tuple[np.ndarray, MemoryState]:
     """SB3's deterministic ``predict`` for a policy with ``q_maps`` (``PushGraspPolicy``), the failure
     memory riding in ``state``: ``(actions, state)``, one action per env (a scalar array for one
     observation without a batch axis). ``state`` None: nothing tried yet (then the action is the
@@ -165,7 +171,7 @@ def predict_with_memory(policy: Any, observation: dict[str, np.ndarray], state: 
     vectorized = policy.is_vectorized_observation(observation)
     batch = observation if vectorized else {key: np.asarray(value)[None] for key, value in observation.items()}
     q = policy.q_maps(batch)
-    memory = FailureMemory(q.shape[1:], resolution, push_after)
+    memory = FailureMemory(q.shape[1:], resolution)
     state = memory.initial_state(len(q)) if state is None else state
     actions, state = memory.choose_batch(q, batch["height"], state, episode_start)
     return (actions if vectorized else actions[0]), state

@@ -10,13 +10,14 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
-from collections.abc import Callable, Iterator
+import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
 
 __all__ = ["PARTIAL_SUFFIX", "SafeModelFiles", "file_digest", "fsync_file", "fsync_folder", "numbered_folder",
            "partial_path", "publish",
-           "remove_partial_files", "write_atomically", "write_bytes_atomically", "write_text_atomically"]
+           "read_json_object", "remove_partial_files", "write_atomically", "write_bytes_atomically", "write_text_atomically"]
 
 PARTIAL_SUFFIX = ".partial"
 _DIGEST_CHUNK = 1 << 20  # bytes read at a time when hashing
@@ -43,34 +44,26 @@ def fsync_folder(folder: str | os.PathLike) -> None:
         fsync_file(folder)
 
 
-@contextlib.contextmanager
-def _partial_handle(path: Path, mode: str, **open_kwargs: Any) -> Iterator[IO[Any]]:
-    """An open ``<path>.partial``, flushed and synced on success, removed on any error."""
-    temporary = partial_path(path)
-    try:
-        with open(temporary, mode, **open_kwargs) as handle:
-            yield handle
-            handle.flush()
-            os.fsync(handle.fileno())
-    except BaseException:
-        with contextlib.suppress(OSError):
-            temporary.unlink()
-        raise
-
-
 def write_atomically(path: str | os.PathLike, write: Callable[[IO[bytes]], None], publish_now: bool = True) -> Path:
     """``write(handle)`` into ``<path>.partial``, flushed to disk, then (``publish_now``) renamed to ``path``.
 
     Returns the path that now holds the bytes: ``path``, or the partial file for the caller to
     :func:`publish` later (a checkpoint publishes its files together, after all are written).
     On any error the partial file is removed and ``path`` is untouched."""
-    path = Path(path)
-    with _partial_handle(path, "wb") as handle:
-        write(handle)
-    if not publish_now:
-        return partial_path(path)
-    publish(partial_path(path), path)
-    return path
+    path, temporary = Path(path), partial_path(path)
+    try:
+        with open(temporary, "wb") as handle:
+            write(handle)
+            handle.flush()
+            os.fsync(handle.fileno())
+    except BaseException:
+        with contextlib.suppress(OSError):
+            temporary.unlink()
+        raise
+    if publish_now:
+        publish(temporary, path)
+        return path
+    return temporary
 
 
 def write_bytes_atomically(path: str | os.PathLike, data: bytes) -> Path:
@@ -100,6 +93,18 @@ def file_digest(path: str | os.PathLike) -> tuple[int, str]:
     return size, digest.hexdigest()
 
 
+def read_json_object(path: str | os.PathLike) -> dict[str, Any]:
+    """The JSON object in ``path``; ``ValueError`` naming the file where it is unreadable or not an object."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            record = json.load(handle)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ValueError(f"{str(path)!r} could not be read as JSON ({type(error).__name__}: {error})") from None
+    if not isinstance(record, dict):
+        raise ValueError(f"{str(path)!r} holds a JSON {type(record).__name__}, not an object")
+    return record
+
+
 def numbered_folder(parent: str | os.PathLike, prefix: str) -> Path:
     """A new, empty ``<parent>/<prefix><k>`` with the first free ``k`` (0, 1, ...)."""
     k = 0
@@ -118,6 +123,17 @@ def remove_partial_files(folder: str | os.PathLike) -> list[Path]:
     return found
 
 
+def _save_to(path: Any, suffix: str, save: Callable[[Any], None]) -> None:
+    """``save(path)`` for an open file; for a path (``suffix`` added where it has none, as SB3 does),
+    ``save(handle)`` through :func:`write_atomically`."""
+    if not isinstance(path, (str, os.PathLike)):
+        save(path)
+        return
+    target = Path(path) if Path(path).suffix else Path(f"{path}{suffix}")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    write_atomically(target, save)
+
+
 class SafeModelFiles:
     """A mixin for an SB3 algorithm (``class PushGraspDQN(SafeModelFiles, DQN)``): ``save`` and
     ``save_replay_buffer`` to a path write atomically (:func:`write_atomically`: a crash mid-write
@@ -128,22 +144,12 @@ class SafeModelFiles:
 
     def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
         """SB3's ``save``; a path gets ``.zip`` where it has no suffix, as SB3 names it."""
-        if not isinstance(path, (str, os.PathLike)):
-            super().save(path, exclude, include)  # type: ignore[misc]
-            return
-        target = Path(path) if Path(path).suffix else Path(f"{path}.zip")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        write_atomically(target, lambda handle: super(SafeModelFiles, self).save(handle, exclude, include))  # type: ignore[misc]
+        _save_to(path, ".zip", lambda target: super(SafeModelFiles, self).save(target, exclude, include))  # type: ignore[misc]
 
     def save_replay_buffer(self, path: Any) -> None:
-        """SB3's ``save_replay_buffer``; a path (``.pkl`` added where it has no suffix) is written atomically,
-        so SB3's and RL-Zoo's ``CheckpointCallback`` never leave half a buffer."""
-        if not isinstance(path, (str, os.PathLike)):
-            super().save_replay_buffer(path)  # type: ignore[misc]
-            return
-        target = Path(path) if Path(path).suffix else Path(f"{path}.pkl")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        write_atomically(target, lambda handle: super(SafeModelFiles, self).save_replay_buffer(handle))  # type: ignore[misc]
+        """SB3's ``save_replay_buffer``; a path gets ``.pkl`` where it has no suffix, so SB3's and
+        RL-Zoo's ``CheckpointCallback`` never leave half a buffer."""
+        _save_to(path, ".pkl", lambda target: super(SafeModelFiles, self).save_replay_buffer(target))  # type: ignore[misc]
 
     def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
         """SB3's ``load_replay_buffer``; a damaged pickle, or a buffer of other spaces, is a ``ValueError`` naming it."""

@@ -19,11 +19,19 @@ import os
 import pickle
 import re
 import zipfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sb3_pushgrasp.files import file_digest, numbered_folder, publish, write_atomically, write_text_atomically
+from sb3_pushgrasp.files import (
+    file_digest,
+    numbered_folder,
+    publish,
+    read_json_object,
+    write_atomically,
+    write_text_atomically,
+)
 
 __all__ = ["CheckpointCheck", "CheckpointError", "ResumeState", "buffer_path", "check_checkpoints",
            "check_keep_buffers", "checkpoint_files", "count_lines", "latest_checkpoint", "manifest_path",
@@ -58,14 +66,11 @@ class ResumeState:
 
 @dataclass
 class CheckpointCheck:
-    """What :func:`check_checkpoints` found of one checkpoint: ``problem`` is None where it is complete.
-
-    ``legacy``: made before manifests existed (loaded as it is; its replay buffer may be missing)."""
+    """What :func:`check_checkpoints` found of one checkpoint: ``problem`` is None where it is complete."""
 
     steps: int
     model: Path
     problem: str | None
-    legacy: bool = False
 
 
 def buffer_path(checkpoint: Path, steps: int) -> Path:
@@ -125,10 +130,10 @@ def _package_version() -> str:
 def _read_manifest(path: Path, steps: int) -> tuple[dict[str, Any] | None, str | None]:
     """``(manifest, None)``, or ``(None, why it cannot be used)``."""
     try:
-        manifest = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        return None, f"{path.name} is unreadable ({type(error).__name__}: {error})"
-    if not isinstance(manifest, dict) or manifest.get("version") != MANIFEST_VERSION or manifest.get("steps") != steps:
+        manifest = read_json_object(path)
+    except ValueError as error:
+        return None, f"{path.name} is unreadable: {error}"
+    if manifest.get("version") != MANIFEST_VERSION or manifest.get("steps") != steps:
         return None, f"{path.name} is not a version-{MANIFEST_VERSION} manifest of step {steps}"
     if not isinstance(manifest.get("files"), dict) or set(manifest["files"]) != set(FILE_ROLES):
         return None, f"{path.name} does not list the model, replay buffer and state"
@@ -139,10 +144,9 @@ def _file_problem(path: Path, expected: dict[str, Any]) -> str | None:
     """Why ``path`` does not match its manifest entry, or None."""
     if not path.exists():
         return f"{path.name} is missing (deleted, or pruned by --keep-buffers)"
-    size, sha256 = file_digest(path)
-    if size != expected.get("size"):
+    if (size := path.stat().st_size) != expected.get("size"):  # before hashing: a cut-short file costs no read
         return f"{path.name} has {size} bytes, its manifest {expected.get('size')} (cut short or replaced)"
-    if sha256 != expected.get("sha256"):
+    if file_digest(path)[1] != expected.get("sha256"):
         return f"{path.name} differs from its manifest's SHA-256 (corrupted)"
     return None
 
@@ -167,23 +171,22 @@ def _legacy_problem(model: Path) -> str | None:
     return None if broken is None else f"{model.name} is damaged (member {broken!r} fails its CRC)"
 
 
-def check_checkpoints(log_dir: str | os.PathLike) -> list[CheckpointCheck]:
-    """Every checkpoint in ``<log_dir>/checkpoints``, newest first, each checked (module docstring)."""
+def check_checkpoints(log_dir: str | os.PathLike) -> Iterator[CheckpointCheck]:
+    """Every checkpoint in ``<log_dir>/checkpoints``, newest first, each checked (module docstring)
+    only when the caller asks for it, so one that stops at the first complete one hashes no older."""
     folder = Path(log_dir) / "checkpoints"
     models = {int(m.group(1)): p for p in folder.glob("model_*_steps.zip") if (m := CHECKPOINT_PATTERN.match(p.name))}
     manifested = {int(m.group(1)) for p in folder.glob("manifest_*_steps.json") if (m := MANIFEST_PATTERN.match(p.name))}
     oldest_manifested = min(manifested, default=None)
-    checks = []
     for steps in sorted(set(models) | manifested, reverse=True):  # a manifest without its model: that model is missing
         model = models.get(steps, folder / f"model_{steps}_steps.zip")
         if steps in manifested:
-            checks.append(CheckpointCheck(steps, model, _manifested_problem(model, steps)))
+            yield CheckpointCheck(steps, model, _manifested_problem(model, steps))
         elif oldest_manifested is not None and steps >= oldest_manifested:
-            checks.append(CheckpointCheck(steps, model, f"{manifest_path(model, steps).name} is missing: the write of "
-                                                        "this checkpoint did not finish"))
-        else:
-            checks.append(CheckpointCheck(steps, model, _legacy_problem(model), legacy=True))
-    return checks
+            yield CheckpointCheck(steps, model, f"{manifest_path(model, steps).name} is missing: the write of this "
+                                                "checkpoint did not finish")
+        else:  # made before manifests
+            yield CheckpointCheck(steps, model, _legacy_problem(model))
 
 
 def latest_checkpoint(log_dir: str | os.PathLike) -> tuple[int, Path] | None:

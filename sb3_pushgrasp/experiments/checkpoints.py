@@ -280,10 +280,10 @@ class RunCheckpoints(BaseCallback):
         contents = checkpoint_contents(self.model, state)
         self.writer.submit(write_checkpoint, self.log_dir, self.num_timesteps, contents, self.keep_buffers)
         self._saved_at, self._saved_time = self.num_timesteps, time.monotonic()
+        path = checkpoint_path(self.log_dir, self.num_timesteps)
         if self.verbose:
-            print(f"checkpoint at step {self.num_timesteps}: {checkpoint_path(self.log_dir, self.num_timesteps)}",
-                  flush=True)
-        return checkpoint_path(self.log_dir, self.num_timesteps)
+            print(f"checkpoint at step {self.num_timesteps}: {path}", flush=True)
+        return path
 
 
 # -- resuming ---------------------------------------------------------------------------------------
@@ -300,17 +300,19 @@ def checkpoint_to_resume(log_dir: str) -> tuple[int, Path]:
     """The newest complete checkpoint; says why each newer one is skipped and sets those aside.
 
     :raises CheckpointError: where none is complete, naming each file and what to do."""
-    checks = check_checkpoints(log_dir)
-    folder = os.path.join(log_dir, "checkpoints")
-    chosen = next((check for check in checks if check.problem is None), None)
+    skipped, chosen = [], None
+    for check in check_checkpoints(log_dir):  # newest first, up to the first complete one
+        if check.problem is None:
+            chosen = check
+            break
+        skipped.append(check)
     if chosen is None:
-        found = "; ".join(f"step {c.steps}: {c.problem}" for c in checks) or "it holds none"
-        raise CheckpointError(f"--resume: no complete checkpoint in {folder!r} ({found}). Put back the damaged file "
-                              "from a copy, or train again without --resume (what the folder holds is then kept in "
-                              "abandoned_<k>/)")
-    for check in checks:
-        if check.steps > chosen.steps:
-            print(f"skipping the checkpoint of step {check.steps}: {check.problem}", flush=True)
+        found = "; ".join(f"step {c.steps}: {c.problem}" for c in skipped) or "it holds none"
+        raise CheckpointError(f"--resume: no complete checkpoint in {os.path.join(log_dir, 'checkpoints')!r} ({found}). "
+                              "Put back the damaged file from a copy, or train again without --resume (what the "
+                              "folder holds is then kept in abandoned_<k>/)")
+    for check in skipped:
+        print(f"skipping the checkpoint of step {check.steps}: {check.problem}", flush=True)
     aside = set_aside_after(log_dir, chosen.steps)
     if aside is not None:
         print(f"the skipped checkpoints' files are kept in {str(aside)!r}; resuming from step {chosen.steps}", flush=True)

@@ -41,7 +41,7 @@ from sb3_pushgrasp.experiments.checkpoints import (
 )
 from sb3_pushgrasp.experiments.config import TrainConfig, default_config_path, import_callback, load_config
 from sb3_pushgrasp.experiments.paths import portable_path
-from sb3_pushgrasp.files import numbered_folder, write_text_atomically
+from sb3_pushgrasp.files import numbered_folder, read_json_object, write_text_atomically
 
 __all__ = ["TrainResult", "latest_checkpoint", "make_env", "prune_replay_buffers", "resolve_profile", "train"]
 
@@ -328,23 +328,11 @@ def _earlier_run_file(run_file: str) -> dict[str, Any] | None:
     if not os.path.exists(run_file):
         return None
     try:
-        return _read_json_object(run_file)
+        return read_json_object(run_file)
     except ValueError as error:
         os.replace(run_file, run_file + ".damaged")
         print(f"warning: {error}; kept as run.json.damaged, a new run.json names this start's code", flush=True)
         return None
-
-
-def _read_json_object(path: str) -> dict[str, Any]:
-    """A JSON object from ``path``; ``ValueError`` naming the file where it is not one."""
-    try:
-        with open(path, encoding="utf-8") as handle:
-            record = json.load(handle)
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ValueError(f"{path!r} could not be read as JSON ({type(error).__name__}: {error})") from None
-    if not isinstance(record, dict):
-        raise ValueError(f"{path!r} holds a JSON {type(record).__name__}, not an object")
-    return record
 
 
 def code_version() -> dict[str, Any]:
@@ -372,5 +360,5 @@ def read_run_file(model_path: str) -> dict[str, Any] | None:
     folder = Path(model_path).resolve().parent
     for candidate in (folder / "run.json", folder.parent / "run.json"):
         if candidate.exists():
-            return _read_json_object(str(candidate))
+            return read_json_object(str(candidate))
     return None
