@@ -26,8 +26,9 @@ DESCRIPTIONS = {
              "stopped.",
     "evaluate": "The greedy policy on fresh seeds (from 1,000,000 on), a line per episode; prints grasp success, "
                 "completion, action efficiency, actions, pushes and objects lost per episode and writes them as "
-                "JSON. --scenario challenging plays every file of the shipped suite --episodes times and adds a "
-                "table per file; a scene file's repeats after the first shift each object by a seeded +-3 mm.",
+                "JSON. --scenario challenging (or slot) plays every file of its shipped suite --episodes times and "
+                "adds a table per file; a scene file's repeats after the first shift each object by a seeded +-3 mm "
+                "(along its nearest wall where it has walls).",
     "generalization": "The paper's Table I: groups 1U+5K, 3U+3K, 5U+1K, each novel shape (triangle, semicircle, "
                       "cylinder) appearing --appearances times per group, printed beside the paper's numbers, then "
                       "how each group's scenes were spent: actions, pushes, grasps and objects lost per scene.",
@@ -114,9 +115,11 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate = command("evaluate", "greedy policy on fresh seeds: grasp success, completion, ...")
     evaluate.add_argument("--model", help="model .zip (default: the shipped model)")
     evaluate.add_argument("--env", help="env id (default: the model's run.json, else PushGrasp-v0)")
-    evaluate.add_argument("--scenario", help="scenario (default: the model's); 'challenging' plays every file of the "
-                          "shipped suite; a scene file's repeats after the first shift each object by a seeded +-3 mm")
-    evaluate.add_argument("--episodes", type=int, default=30, help="episodes (per file with 'challenging'; default: 30)")
+    evaluate.add_argument("--scenario", help="scenario (default: the model's); 'challenging' and 'slot' play every file "
+                          "of their shipped suite; a scene file's repeats after the first shift each object by a "
+                          "seeded +-3 mm")
+    evaluate.add_argument("--episodes", type=int, default=30,
+                          help="episodes (per file with 'challenging' or 'slot'; default: 30)")
     evaluate.add_argument("--seed", type=int, default=0, help="episode k plays seed 1,000,000 + seed + k (default: 0)")
     evaluate.add_argument("--output", help="JSON file (default: evaluation.json in the working directory)")
     evaluate.add_argument("--device", default="auto", help="torch device (default: auto)")

@@ -51,7 +51,8 @@ class PushGraspEnv(gym.Env):
     :param scenario: a scene family of the one registry,
         :data:`~sb3_pushgrasp.sim.scene_families.SCENE_FAMILIES` (``"random"``, ``"gathering"``,
         ``"covering"``, ``"packed"``, ``"challenging"``: a jittered file of the shipped suite per
-        episode), a mix like ``"3U+3K"`` or a scene file (:func:`~sb3_pushgrasp.sim.scene_families.scene_family`).
+        episode, ``"slot"``: bars packed between two fixed rails, that need a push), a blend like
+        ``"random:3,slot:1"``, a mix like ``"3U+3K"`` or a scene file (:func:`~sb3_pushgrasp.sim.scene_families.scene_family`).
     :param num_objects: objects placed per episode for the generated scenarios.
     :param object_set: shape names or object files to draw from, or one string: a shape, a file or a
         named set (``"known"``, ``"novel"``, ``"all"``); default: the known shapes.

@@ -35,6 +35,7 @@ __all__ = [
     "body_volume",
     "check_object_name",
     "create_object",
+    "create_wall",
     "is_object_file",
     "polygon_area",
     "resolve_object_set",
@@ -204,3 +205,22 @@ def create_object(
     # Objects at rest sleep (contact wakes them): resting clutter then costs almost no solver time.
     client.changeDynamics(body, -1, activationState=client.ACTIVATION_STATE_ENABLE_SLEEPING)  # type: ignore[attr-defined]
     return body
+
+
+def create_wall(client: object, position: np.ndarray, orientation: np.ndarray, extents: tuple[float, float, float],
+                color: tuple[float, float, float, float], contact: ContactModel = DEFAULT_CONTACT) -> int:
+    """Add a fixed box (mass 0: nothing moves it) with the objects' lateral friction.
+
+    :param position: world position ``(3,)`` of its centre, metres.
+    :param orientation: world quaternion ``(4,)`` xyzw.
+    :param extents: full extents ``(x, y, z)`` in its own frame, metres.
+    :return: the PyBullet body id.
+    """
+    c = client
+    half = [e / 2.0 for e in extents]
+    collision = c.createCollisionShape(c.GEOM_BOX, halfExtents=half)  # type: ignore[attr-defined]
+    visual = c.createVisualShape(c.GEOM_BOX, halfExtents=half, rgbaColor=list(color))  # type: ignore[attr-defined]
+    body = c.createMultiBody(0, collision, visual, basePosition=list(position),  # type: ignore[attr-defined]
+                             baseOrientation=list(orientation))
+    c.changeDynamics(body, -1, lateralFriction=contact.lateral_friction)  # type: ignore[attr-defined]
+    return int(body)

@@ -9,14 +9,16 @@ import numpy as np
 
 from sb3_pushgrasp.sim.catalogue import is_object_file
 from sb3_pushgrasp.sim.contact import DEFAULT_CONTACT, ContactModel
-from sb3_pushgrasp.sim.objects import create_object
-from sb3_pushgrasp.sim.scene_spec import DroppedObject, ObjectSpec, SceneBuild, SceneSpec
+from sb3_pushgrasp.sim.objects import create_object, create_wall
+from sb3_pushgrasp.sim.scene_spec import DroppedObject, ObjectSpec, SceneBuild, SceneSpec, WallSpec
 from sb3_pushgrasp.sim.simulator import Simulator
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
 
-__all__ = ["DROP_GAP", "build_scene", "place_scene", "placement_problem", "remove_objects_outside"]
+__all__ = ["DROP_GAP", "MAX_WALL_HEIGHT", "build_scene", "build_walls", "place_scene", "placement_problem",
+           "remove_objects_outside", "wall_problem"]
 
 DROP_GAP = 0.004  # metres between a dropped object and what it lands on
+MAX_WALL_HEIGHT = 0.1  # metres: a wall is a tray side or a rail, lower than the hand's approach
 
 
 def _support_height(sim: Simulator, low: np.ndarray, high: np.ndarray, ignore: int) -> float:
@@ -67,10 +69,38 @@ def placement_problem(spec: ObjectSpec, bounds: WorkspaceBounds) -> str | None:
     return None
 
 
+def wall_problem(wall: WallSpec, bounds: WorkspaceBounds) -> str | None:
+    """Why a wall cannot be built (its centre outside the workspace in xy, an extent not positive,
+    higher than :data:`MAX_WALL_HEIGHT`), or None where it can."""
+    extents = (wall.length, wall.thickness, wall.height)
+    if not all(isinstance(e, (int, float)) and e > 0 for e in extents):
+        return f"length, thickness and height must be positive metres, got {extents}"
+    if wall.height > MAX_WALL_HEIGHT:
+        return f"height {wall.height:.3f} m is above the {MAX_WALL_HEIGHT} m a wall may have"
+    if not bounds.contains(wall.x, wall.y):
+        return (f"centre ({wall.x:.3f}, {wall.y:.3f}) is outside the workspace x in [{bounds.x[0]:.3f}, "
+                f"{bounds.x[1]:.3f}], y in [{bounds.y[0]:.3f}, {bounds.y[1]:.3f}] m")
+    return None
+
+
+def build_walls(sim: Simulator, walls: tuple[WallSpec, ...], bounds: WorkspaceBounds,
+                contact: ContactModel = DEFAULT_CONTACT) -> None:
+    """Add each wall as a fixed body ``wall_<k>`` (not an object); ``ValueError`` naming a wall
+    that cannot be built (:func:`wall_problem`): a scene without its walls is another scene."""
+    for index, wall in enumerate(walls):
+        problem = wall_problem(wall, bounds)
+        if problem is not None:
+            raise ValueError(f"{wall.describe(index)}: {problem}")
+        body = create_wall(sim.client, np.array([wall.x, wall.y, bounds.z[0] + wall.height / 2]),
+                           sim.yaw_quaternion(wall.yaw), (wall.length, wall.thickness, wall.height), wall.color,
+                           contact)
+        sim.add_body(f"wall_{index}", body)
+
+
 def place_scene(sim: Simulator, spec: SceneSpec, bounds: WorkspaceBounds = DEFAULT_BOUNDS,
                 steps_per_object: int = 120, settle_steps: int = 600,
                 contact: ContactModel = DEFAULT_CONTACT) -> SceneBuild:
-    """Add a scene's objects one by one, settle, and discard what left the workspace.
+    """Build a scene's walls, add its objects one by one, settle, and discard what left the workspace.
 
     Objects that cannot be placed (:func:`placement_problem`) are skipped; objects that fell out
     of the workspace while the scene settled are removed. Both are reported with the reason.
@@ -79,6 +109,7 @@ def place_scene(sim: Simulator, spec: SceneSpec, bounds: WorkspaceBounds = DEFAU
     :param settle_steps: physics budget for the final settling.
     :param contact: density and friction of the objects.
     """
+    build_walls(sim, spec.walls, bounds, contact)
     dropped, placed = [], {}
     for index, obj in enumerate(spec.objects):
         problem = placement_problem(obj, bounds)

@@ -22,12 +22,26 @@ from sb3_pushgrasp.sim.packed_scenes import packed_scene
 from sb3_pushgrasp.sim.scene_files import challenging_suite, jitter_scene, read_scene_file
 from sb3_pushgrasp.sim.scene_generators import covering_scene, gathering_scene, mix_scene, random_scene
 from sb3_pushgrasp.sim.scene_spec import SceneSpec
+from sb3_pushgrasp.sim.slot_scenes import slot_scene, slot_suite
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, WorkspaceBounds
 
-__all__ = ["CHALLENGING", "MAX_OBJECTS", "SCENARIOS", "SCENE_FAMILIES", "SceneFamily", "generate_scene", "parse_blend",
-           "parse_mix", "register_scene_family", "scenario_help", "scene_family"]
+__all__ = [
+    "CHALLENGING",
+    "MAX_OBJECTS",
+    "SCENARIOS",
+    "SCENE_FAMILIES",
+    "SLOT",
+    "SceneFamily",
+    "generate_scene",
+    "parse_blend",
+    "parse_mix",
+    "register_scene_family",
+    "scenario_help",
+    "scene_family",
+]
 
 CHALLENGING = "challenging"  # the name of the shipped suite of hand-designed arrangements
+SLOT = "slot"  # bars packed between two rails: the family that needs pushes (issue 46)
 MIX_PATTERN = re.compile(r"^(\d+)U\+(\d+)K$")
 BLEND_PART = re.compile(r"^([a-z_]+):(\d+(?:\.\d+)?)$")
 MAX_OBJECTS = 30
@@ -80,6 +94,10 @@ def _challenging(rng: np.random.Generator, num_objects: int, object_set: list[st
                  bounds: WorkspaceBounds) -> SceneSpec:
     suite = challenging_suite()
     return jitter_scene(read_scene_file(suite[int(rng.integers(len(suite)))]), rng)
+
+
+def _slot(rng: np.random.Generator, num_objects: int, object_set: list[str] | None, bounds: WorkspaceBounds) -> SceneSpec:
+    return slot_scene(rng, bounds=bounds)
 
 
 SCENE_FAMILIES: dict[str, SceneFamily] = {}
@@ -158,8 +176,8 @@ def scene_family(scenario: str) -> SceneFamily:
 
 
 def scenario_help() -> str:
-    """``"random, gathering, covering, packed, challenging, a blend like 'random:3,packed:1', a mix
-    like '3U+3K', or a scene file path"``."""
+    """``"random, gathering, covering, packed, challenging, slot, a blend like 'random:3,packed:1', a
+    mix like '3U+3K', or a scene file path"``."""
     return f"{', '.join(SCENE_FAMILIES)}, a blend like 'random:3,packed:1', a mix like '3U+3K', or a scene file path"
 
 
@@ -182,6 +200,8 @@ for _family in (
     drawn_family("packed", "groups 0.5 mm apart: rows, blocks, an enclosed object, leaning pairs", packed_scene),
     SceneFamily(CHALLENGING, "a file of the shipped hand-designed suite per episode, jittered by up to 3 mm",
                 _challenging, files=challenging_suite),
+    SceneFamily(SLOT, "3-5 bars packed between two low rails, that only a push along the slot frees, and 0-2 loose "
+                "objects (num_objects ignored); evaluations play the shipped files", _slot, files=slot_suite),
 ):
     register_scene_family(_family)
 

@@ -7,7 +7,9 @@ from dataclasses import dataclass
 
 from sb3_pushgrasp.sim.catalogue import ALL_SHAPES
 
-__all__ = ["DroppedObject", "ObjectSpec", "SceneBuild", "SceneSpec", "object_shape"]
+__all__ = ["WALL_COLOR", "DroppedObject", "ObjectSpec", "SceneBuild", "SceneSpec", "WallSpec", "object_shape"]
+
+WALL_COLOR = (0.45, 0.36, 0.27, 1.0)  # RGBA of a wall: dark wood
 
 
 @dataclass(frozen=True)
@@ -38,6 +40,31 @@ class ObjectSpec:
 
 
 @dataclass(frozen=True)
+class WallSpec:
+    """A fixed box standing on the table: a tray's side, a rail. Neither grasped nor counted as an
+    object; the hand, the pusher and the objects collide with it, and the cameras see it.
+
+    :param x, y: world position of its centre, metres.
+    :param yaw: direction of its length, radians counter-clockwise from +x.
+    :param length, thickness, height: its extents along ``yaw``, across it and up, metres.
+    :param line: the scene-file line it came from, or None.
+    """
+
+    x: float
+    y: float
+    yaw: float
+    length: float
+    thickness: float
+    height: float
+    color: tuple[float, float, float, float] = WALL_COLOR
+    line: int | None = None
+
+    def describe(self, index: int) -> str:
+        """``"line 3 (wall)"`` for a wall from a file, else ``"wall 1"``."""
+        return f"line {self.line} (wall)" if self.line is not None else f"wall {index}"
+
+
+@dataclass(frozen=True)
 class DroppedObject:
     """An object of a spec that is not in the built scene, and why."""
 
@@ -62,10 +89,12 @@ class SceneBuild:
 
 @dataclass(frozen=True)
 class SceneSpec:
-    """A scene: its objects in placement order, and the scenario that made it."""
+    """A scene: its objects in placement order, the scenario that made it, and the fixed walls
+    built before the objects (none in most families)."""
 
     objects: tuple[ObjectSpec, ...]
     scenario: str
+    walls: tuple[WallSpec, ...] = ()
 
     def count(self, novel: bool) -> int:
         """How many objects are catalogue shapes of the novel (True) or known (False) set."""

@@ -1,6 +1,6 @@
 """Scenes in one import: the specs (:mod:`.scene_spec`), the family registry and its generators
-(:mod:`.scene_families`, :mod:`.scene_generators`, :mod:`.packed_scenes`), the file format and
-the shipped suite (:mod:`.scene_files`), and building a spec in a simulator (:mod:`.placement`).
+(:mod:`.scene_families`, :mod:`.scene_generators`, :mod:`.packed_scenes`, :mod:`.slot_scenes`), the file
+format and the shipped suites (:mod:`.scene_files`, :mod:`.slot_scenes`), and building a spec in a simulator (:mod:`.placement`).
 
 A generator takes a seeded ``numpy.random.Generator`` and returns a :class:`SceneSpec`, plain
 data; :func:`place_scene` puts it into a :class:`~sb3_pushgrasp.sim.simulator.Simulator`, settles
@@ -12,6 +12,7 @@ from sb3_pushgrasp.sim.placement import build_scene, place_scene, placement_prob
 from sb3_pushgrasp.sim.scene_families import (
     CHALLENGING,
     SCENARIOS,
+    SLOT,
     SCENE_FAMILIES,
     SceneFamily,
     generate_scene,
@@ -36,7 +37,8 @@ from sb3_pushgrasp.sim.scene_generators import (
     random_scene,
     scattered_scene,
 )
-from sb3_pushgrasp.sim.scene_spec import DroppedObject, ObjectSpec, SceneBuild, SceneSpec
+from sb3_pushgrasp.sim.scene_spec import DroppedObject, ObjectSpec, SceneBuild, SceneSpec, WallSpec
+from sb3_pushgrasp.sim.slot_scenes import SLOT_DIR, slot_scene, slot_suite
 
 __all__ = [
     "CHALLENGING",
@@ -47,11 +49,14 @@ __all__ = [
     "SCENE_FAMILIES",
     "SCENE_FILE_HELP",
     "SCENE_JITTER",
+    "SLOT",
+    "SLOT_DIR",
     "DroppedObject",
     "ObjectSpec",
     "SceneBuild",
     "SceneFamily",
     "SceneSpec",
+    "WallSpec",
     "build_scene",
     "challenging_suite",
     "covering_scene",
@@ -70,5 +75,7 @@ __all__ = [
     "scattered_scene",
     "scenario_help",
     "scene_family",
+    "slot_scene",
+    "slot_suite",
     "write_scene_file",
 ]

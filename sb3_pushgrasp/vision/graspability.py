@@ -40,18 +40,21 @@ def pad_footprint(angle: float, resolution: float, opening: float = HAND_OPENING
 
 
 def graspable_pairs(height: np.ndarray, resolution: float, num_rotations: int, grasp_depth: float = GRASP_DEPTH,
-                    min_depth: float = MIN_GRASP_DEPTH, occupied: float = OCCUPIED_HEIGHT) -> np.ndarray:
+                    min_depth: float = MIN_GRASP_DEPTH, occupied: float = OCCUPIED_HEIGHT,
+                    thickness: float = PAD_THICKNESS, width: float = PAD_WIDTH) -> np.ndarray:
     """Boolean ``(R, S, S)``: which (rotation, pixel) pairs of ``height`` ``(S, S)`` (metres above
     the table) are graspable. Beyond the map the table is taken as bare (height 0). Only occupied
     pixels are looked at (a gather of the heights under the pads for each), so the cost follows the
-    objects, not the map."""
+    objects, not the map. ``thickness`` and ``width``: the pads' extents, metres (smaller ones give
+    a lenient measure, as the scene oracles use)."""
     height = np.asarray(height, dtype=np.float32)
     rows, cols = np.nonzero(height > occupied)
     out = np.zeros((num_rotations, *height.shape), dtype=bool)
     if len(rows) == 0:
         return out
     target = np.maximum(height[rows, cols] - grasp_depth, min_depth)
-    kernels = [pad_footprint(2 * math.pi * r / num_rotations, resolution) for r in range(num_rotations)]
+    kernels = [pad_footprint(2 * math.pi * r / num_rotations, resolution, thickness=thickness, width=width)
+               for r in range(num_rotations)]
     half = max(k.shape[0] for k in kernels) // 2
     padded = np.pad(height, half)  # zeros: the bare table beyond the map
     for rotation, kernel in enumerate(kernels):

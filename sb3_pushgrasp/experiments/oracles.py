@@ -1,0 +1,207 @@
+"""Scripted oracles that prove what a scene needs (docs/design.md §4b): searches over the env's own
+actions, played through its physics, that know nothing a camera could not see but the scene file.
+
+- :func:`grasp_only_search`: grasping alone. Every rotation at every other height-map pixel over an
+  object whose open pads a lenient reading of the height map leaves room for, tried in the order
+  the strict graspability measure likes best; each grasp that holds opens a branch (one per object
+  first grasped at a state), searched depth first for an order that clears the table.
+- :func:`push_grasp_search`: the first :data:`GRASPS_PER_STATE` of those grasps (it proves that a way
+  exists, so it need not try all); where none holds, pushes that start on the table beside an object
+  and go towards it, the ones that leave the most graspable pairs searched first, up to
+  :data:`MAX_PUSHES_IN_A_ROW` before a grasp must hold.
+
+PyBullet cannot restore a world from which a grasp removed a body, so every try replays the
+episode's actions so far from the scene spec (the physics is deterministic: a given spec and
+actions give the same table bit for bit). A search stops after ``budget`` simulated actions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+
+from sb3_pushgrasp.envs.push_grasp_env import PushGraspEnv
+from sb3_pushgrasp.sim.scene_spec import SceneSpec
+from sb3_pushgrasp.vision.graspability import graspable_pairs
+from sb3_pushgrasp.vision.heightmap import OCCUPIED_HEIGHT
+
+__all__ = ["LENIENT_PAD", "MAX_PUSHES_IN_A_ROW", "OracleEpisode", "grasp_only_search", "push_grasp_search"]
+
+LENIENT_PAD = (0.008, 0.015)  # metres: pads thinner and narrower than the hand's, so no grasp that could hold is left out
+PUSH_START = (0.012, 0.036)  # metres from the nearest object where a tried push starts
+PUSH_STRIDE = 2  # pixels between tried grasp pixels
+PUSH_START_STRIDE = 3  # pixels between tried push starts
+PUSHES_TO_FOLLOW = 3  # pushes searched further at a state, the best by graspable pairs first
+MAX_PUSHES_IN_A_ROW = 3
+GRASPS_PER_STATE = 24  # grasps the push-and-grasp search tries at a state before it pushes
+
+
+@dataclass
+class OracleEpisode:
+    """What a search found for one scene.
+
+    :param cleared: an order of actions that grasps every object was found.
+    :param actions: the flat env actions of the best plan found (the most objects grasped).
+    :param grasped: objects that plan grasps; ``objects``: objects placed.
+    :param pushes: pushes in that plan.
+    :param simulated: actions the search played (its cost).
+    :param exhausted: the search tried everything it offers (False: it ran out of budget).
+    """
+
+    cleared: bool = False
+    actions: list[int] = field(default_factory=list)
+    grasped: int = 0
+    objects: int = 0
+    pushes: int = 0
+    simulated: int = 0
+    exhausted: bool = True
+
+
+class _Replay:
+    """Plays ``actions`` on a fresh build of ``spec``; counts what it simulates."""
+
+    def __init__(self, env: PushGraspEnv, spec: SceneSpec, budget: int) -> None:
+        self.env, self.spec, self.budget, self.simulated = env, spec, budget, 0
+
+    @property
+    def spent(self) -> bool:
+        return self.simulated >= self.budget
+
+    def play(self, actions: list[int]) -> tuple[dict, dict]:
+        """The observation and info after ``actions`` (the reset's info for none)."""
+        observation, info = self.env.reset(options={"scene": self.spec})
+        for action in actions:
+            observation, _, _, _, info = self.env.step(action)
+            self.simulated += 1
+        return observation, info
+
+
+def grasp_candidates(env: PushGraspEnv, height: np.ndarray) -> list[int]:
+    """Flat grasp actions worth trying on ``height`` ``(S, S)``: every rotation at every
+    :data:`PUSH_STRIDE`-th pixel over an object (walls excluded) that the lenient pads allow,
+    the strictly graspable first."""
+    codec, resolution = env.codec, env.heightmap_resolution
+    lenient = graspable_pairs(height, resolution, codec.num_rotations, thickness=LENIENT_PAD[0], width=LENIENT_PAD[1])
+    strict = graspable_pairs(height, resolution, codec.num_rotations)
+    grid = np.zeros(height.shape, dtype=bool)
+    grid[::PUSH_STRIDE, ::PUSH_STRIDE] = True
+    on_object = np.zeros(height.shape, dtype=bool)
+    for row, col in np.argwhere(grid & (height > OCCUPIED_HEIGHT)):
+        x, y = env.world.grid.pixel_to_world(row, col)
+        on_object[row, col] = env.world.object_under(float(x), float(y)) is not None
+    chosen = lenient & on_object[None]
+    grasp = codec.primitives.index("grasp")
+    ranked = sorted(map(tuple, np.argwhere(chosen)), key=lambda p: (not strict[p], p))
+    return [codec.encode(grasp, int(r), int(i), int(j)) for r, i, j in ranked]
+
+
+def push_candidates(env: PushGraspEnv, height: np.ndarray) -> list[int]:
+    """Flat push actions worth trying: from every :data:`PUSH_START_STRIDE`-th table pixel
+    :data:`PUSH_START` from the nearest occupied pixel, towards it and at the rotations either side."""
+    codec, resolution = env.codec, env.heightmap_resolution
+    occupied = height > OCCUPIED_HEIGHT
+    distance, nearest = distance_transform_edt(~occupied, return_indices=True)
+    starts = np.zeros(height.shape, dtype=bool)
+    starts[::PUSH_START_STRIDE, ::PUSH_START_STRIDE] = True
+    starts &= (distance * resolution >= PUSH_START[0]) & (distance * resolution <= PUSH_START[1])
+    push, step = codec.primitives.index("push"), 2 * math.pi / codec.num_rotations
+    actions = []
+    for row, col in np.argwhere(starts):
+        towards = math.atan2(nearest[0][row, col] - row, nearest[1][row, col] - col) % (2 * math.pi)
+        middle = round(towards / step)
+        for rotation in (middle - 1, middle, middle + 1):
+            actions.append(codec.encode(push, rotation % codec.num_rotations, int(row), int(col)))
+    return actions
+
+
+def _graspable_count(env: PushGraspEnv, height: np.ndarray) -> int:
+    return int(graspable_pairs(height, env.heightmap_resolution, env.codec.num_rotations).sum())
+
+
+class _Search:
+    def __init__(self, env: PushGraspEnv, spec: SceneSpec, budget: int, pushes: bool,
+                 grasps_per_state: int | None) -> None:
+        self.replay = _Replay(env, spec, budget)
+        self.env, self.pushes, self.grasps_per_state = env, pushes, grasps_per_state
+        self.best = OracleEpisode()
+
+    def _record(self, actions: list[int], info: dict) -> None:
+        grasped = int(info.get("objects_grasped", 0))
+        if grasped > self.best.grasped or (grasped == self.best.grasped and len(actions) < len(self.best.actions)):
+            self.best.actions, self.best.grasped = list(actions), grasped
+            self.best.pushes = sum(self.env.codec.decode(a).primitive == "push" for a in actions)
+
+    def run(self) -> OracleEpisode:
+        _, info = self.replay.play([])
+        self.best.objects = int(info["num_objects"])
+        cleared = self._state([], info, pushes_in_a_row=0)
+        self.best.cleared = cleared
+        self.best.simulated = self.replay.simulated
+        self.best.exhausted = not self.replay.spent
+        return self.best
+
+    def _state(self, actions: list[int], info: dict, pushes_in_a_row: int) -> bool:
+        """Search on from the state ``actions`` reach; True where the table was cleared."""
+        self._record(actions, info)
+        if info.get("objects_remaining", 1) == 0:
+            return int(info.get("objects_out", 0)) == 0
+        observation, _ = self.replay.play(actions)
+        height = observation["height"][0].astype(np.float32)
+        if self._grasps(actions, height):
+            return True
+        return self.pushes and pushes_in_a_row < MAX_PUSHES_IN_A_ROW and self._pushes(actions, height, pushes_in_a_row)
+
+    def _grasps(self, actions: list[int], height: np.ndarray) -> bool:
+        first_grasped: set[str] = set()
+        for action in grasp_candidates(self.env, height)[:self.grasps_per_state]:
+            if self.replay.spent:
+                return False
+            decoded = self.env.codec.decode(action)
+            x, y = self.env.world.grid.pixel_to_world(decoded.row, decoded.col)
+            if self.env.world.object_under(float(x), float(y)) in first_grasped:
+                continue  # that object's branch was searched already
+            self.replay.play(actions)
+            _, _, _, _, info = self.env.step(action)
+            self.replay.simulated += 1
+            if info["grasp_success"] and info["objects_out_step"] == 0:
+                first_grasped.add(info["grasped_object"])
+                if self._state([*actions, action], info, pushes_in_a_row=0):
+                    return True
+        return False
+
+    def _pushes(self, actions: list[int], height: np.ndarray, pushes_in_a_row: int) -> bool:
+        scored = []
+        for action in push_candidates(self.env, height):
+            if self.replay.spent:
+                break
+            self.replay.play(actions)
+            observation, _, _, _, info = self.env.step(action)
+            self.replay.simulated += 1
+            if info["objects_out_step"] or not info["executed"] or info["changed_pixels"] == 0:
+                continue
+            after = observation["height"][0].astype(np.float32)
+            scored.append((_graspable_count(self.env, after), info["changed_pixels"], action, info))
+        scored.sort(key=lambda item: (-item[0], -item[1]))
+        for _, _, action, info in scored[:PUSHES_TO_FOLLOW]:
+            if self._state([*actions, action], info, pushes_in_a_row + 1):
+                return True
+        return False
+
+
+def grasp_only_search(env: PushGraspEnv, spec: SceneSpec, budget: int = 3000) -> OracleEpisode:
+    """Search for an order of grasps alone that clears ``spec`` (module docstring); ``env`` must
+    offer the grasp primitive. ``budget``: simulated actions at most."""
+    return _Search(env, spec, budget, pushes=False, grasps_per_state=None).run()
+
+
+def push_grasp_search(env: PushGraspEnv, spec: SceneSpec, budget: int = 3000,
+                      grasps_per_state: int = GRASPS_PER_STATE) -> OracleEpisode:
+    """Search for pushes and grasps that clear ``spec`` (module docstring); ``env`` must offer both
+    primitives. ``budget``: simulated actions at most. It shows that a way exists, so it tries only
+    the first ``grasps_per_state`` grasp candidates at a state before it pushes."""
+    if "push" not in env.codec.primitives:
+        raise ValueError(f"push_grasp_search needs an env with the push primitive; it has {env.codec.primitives}")
+    return _Search(env, spec, budget, pushes=True, grasps_per_state=grasps_per_state).run()
