@@ -121,7 +121,7 @@ def table(folder: str) -> None:
         low, high = wilson_interval(cleared, len(rows))
         exhausted = sum(r["exhausted"] for r in rows)
         lines.append(f"\n{label}: {cleared} of {len(rows)} episodes cleared ({cleared / max(len(rows), 1):.0%}, "
-                     f"Wilson 95 % [{low:.0%}, {high:.0%}]); searches that tried everything they offer: "
+                     f"Wilson 95 % [{low:.0%}, {high:.0%}]); searches that ended within their budget: "
                      f"{exhausted} of {len(rows)}; {sum(r['simulated'] for r in rows)} actions simulated, "
                      f"{sum(r['seconds'] for r in rows) / 60:.0f} min.")
     with open(os.path.join(folder, "README.md"), "w", encoding="utf-8") as handle:
@@ -164,10 +164,11 @@ def pictures(plans: str, name: str) -> None:
     actions = row["actions"]
     rail = spec.walls[0]
     middle = np.mean([[o.x, o.y] for o in spec.objects if o.shape == "bar"], axis=0)
+    along = np.array([math.cos(rail.yaw), math.sin(rail.yaw)])
     across = np.array([-math.sin(rail.yaw), math.cos(rail.yaw)])
-    eye = middle - 0.45 * across
-    side = CameraConfig(position=(float(eye[0]), float(eye[1]), 0.16), target=(float(middle[0]), float(middle[1]), 0.01),
-                        fov_deg=30.0, image_size=(480, 320), name="side")
+    eye = middle + 0.30 * along + 0.30 * across  # beside the slot's end, so both the slot and what leaves it show
+    side = CameraConfig(position=(float(eye[0]), float(eye[1]), 0.22), target=(float(middle[0]), float(middle[1]), 0.0),
+                        fov_deg=35.0, image_size=(480, 360), name="side")
     env.reset(options={"scene": spec})
     shown = actions[:4]
     figure, axes = plt.subplots(len(shown) + 1, 2, figsize=(10, 4.2 * (len(shown) + 1)), squeeze=False)
@@ -178,14 +179,14 @@ def pictures(plans: str, name: str) -> None:
         if step < len(shown):
             _mark(axes[step][0], env, actions[step])
         axes[step][1].imshow(capture(env.world.sim, side).rgb)
-        axes[step][1].set_title(f"{title}: from the side, looking across the slot", fontsize=10)
+        axes[step][1].set_title(f"{title}: from the side and above", fontsize=10)
         axes[step][1].set_xticks([])
         axes[step][1].set_yticks([])
         if step < len(shown):
             env.step(actions[step])
     figure.suptitle(f"{name}: the push-and-grasp oracle's plan ({row['pushes']} push(es), {row['grasped']} of "
                     f"{row['objects']} objects grasped); rails 4 cm high, bars 9 x 2.5 x 2.5 cm", fontsize=11)
-    figure.tight_layout()
+    figure.tight_layout(rect=(0, 0, 1, 0.98))
     figure.savefig("docs/slot_plan.png", dpi=80)
     plt.close(figure)
     print("wrote docs/slot_plan.png")
@@ -195,11 +196,12 @@ def pictures(plans: str, name: str) -> None:
     across_angle = target.yaw + math.pi / 2
     frames, result = grasp_side_frames(env.world, target.x, target.y, 0.01, across_angle, count=6)
     frames2, result2 = grasp_side_frames(env.world, target.x, target.y, 0.01, target.yaw + math.radians(67.5), count=6)
-    save_frame_rows([(f"the middle bar across the slot: {'held' if result.success else 'not held'} "
-                      f"({result.reason or 'ok'})", frames),
-                     (f"the same bar at 67.5 degrees to it: {'held' if result2.success else 'not held'} "
-                      f"({result2.reason or 'ok'})", frames2)],
-                    "docs/slot_grasp_frames.png", f"{name}: grasps into the slot seen along the pads", (2.6, 2.2))
+    save_frame_rows([(f"the middle bar, closing across the slot: {'held' if result.success else 'not held'} "
+                      f"({result.reason or 'held'})", frames),
+                     (f"the same bar, closing at 67.5 degrees to it: {'held' if result2.success else 'not held'} "
+                      f"({result2.reason or 'held'})", frames2)],
+                    "docs/slot_grasp_frames.png", f"{name}, as built: grasps into the slot seen along the pads (the "
+                    "pads come down on the rails' tops, 4 cm up, and close in the air)", (3.2, 2.6))
     env.close()
 
 

@@ -48,7 +48,8 @@ class OracleEpisode:
     :param grasped: objects that plan grasps; ``objects``: objects placed.
     :param pushes: pushes in that plan.
     :param simulated: actions the search played (its cost).
-    :param exhausted: the search tried everything it offers (False: it ran out of budget).
+    :param exhausted: the search ended before its budget ran out (False: it ran out, so a table it
+        did not clear is not shown unclearable).
     """
 
     cleared: bool = False
@@ -155,22 +156,30 @@ class _Search:
         return self.pushes and pushes_in_a_row < MAX_PUSHES_IN_A_ROW and self._pushes(actions, height, pushes_in_a_row)
 
     def _grasps(self, actions: list[int], height: np.ndarray) -> bool:
+        """Try the state's grasp candidates (the world is at the state); search on from each that
+        holds an object no earlier branch of this state began with."""
+        candidates = grasp_candidates(self.env, height)[:self.grasps_per_state]
+        targets = [self._target(action) for action in candidates]  # read before any try changes the world
         first_grasped: set[str] = set()
-        for action in grasp_candidates(self.env, height)[:self.grasps_per_state]:
+        for action, target in zip(candidates, targets, strict=True):
             if self.replay.spent:
                 return False
-            decoded = self.env.codec.decode(action)
-            x, y = self.env.world.grid.pixel_to_world(decoded.row, decoded.col)
-            if self.env.world.object_under(float(x), float(y)) in first_grasped:
+            if target in first_grasped:
                 continue  # that object's branch was searched already
             self.replay.play(actions)
             _, _, _, _, info = self.env.step(action)
             self.replay.simulated += 1
-            if info["grasp_success"] and info["objects_out_step"] == 0:
-                first_grasped.add(info["grasped_object"])
+            grasped = info["grasped_object"]
+            if info["grasp_success"] and info["objects_out_step"] == 0 and grasped not in first_grasped:
+                first_grasped.add(grasped)
                 if self._state([*actions, action], info, pushes_in_a_row=0):
                     return True
         return False
+
+    def _target(self, action: int) -> str | None:
+        decoded = self.env.codec.decode(action)
+        x, y = self.env.world.grid.pixel_to_world(decoded.row, decoded.col)
+        return self.env.world.object_under(float(x), float(y))
 
     def _pushes(self, actions: list[int], height: np.ndarray, pushes_in_a_row: int) -> bool:
         scored = []
