@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/slot_scenes.py write            # the shipped files, scenes/slot/*.txt
     .venv/bin/python benchmarks/slot_scenes.py prove --oracle grasp --out docs/results/slot/grasp_only.jsonl
     .venv/bin/python benchmarks/slot_scenes.py prove --oracle push --out docs/results/slot/push_grasp.jsonl
+    .venv/bin/python benchmarks/slot_scenes.py check-filter --out docs/results/slot/filter_check.json
     .venv/bin/python benchmarks/slot_scenes.py table docs/results/slot
     .venv/bin/python benchmarks/slot_scenes.py pictures docs/results/slot/push_grasp.jsonl 04_slot_of_4.txt
 
@@ -10,7 +11,8 @@
 do), searches it with one oracle (:mod:`sb3_pushgrasp.experiments.oracles`) in the fast profile's
 env, and appends one JSON line per episode; a rerun skips the episodes already in ``--out``, so an
 interrupted proof goes on where it stopped. ``table`` writes ``README.md`` there from both files.
-``pictures`` plays one file's push-and-grasp plan from such a file again and draws each state from
+``check-filter`` tries grasps the oracles' lenient pad test leaves out, to show it leaves out none
+that holds. ``pictures`` plays one file's push-and-grasp plan from such a file again and draws each state from
 above (the next action marked) and from the side (``docs/slot_plan.png``), and a grasp across the
 middle bar as it happens, seen along the pads (``docs/slot_grasp_frames.png``).
 """
@@ -95,6 +97,35 @@ def prove(oracle: str, out: str, repeats: int, budget: int) -> None:
     env.close()
 
 
+def check_filter(out: str, per_file: int) -> None:
+    """Try ``per_file`` random grasps per shipped file (as built) that the oracles' lenient pad test
+    leaves out, at object pixels: a grasp that holds would be one the grasp-only search missed."""
+    from sb3_pushgrasp.experiments.oracles import LENIENT_PAD
+    from sb3_pushgrasp.vision.graspability import graspable_pairs
+
+    env = PushGraspEnv(**get_profile("fast").env_kwargs, primitives=("grasp",))
+    rng, held, tried, rows = np.random.default_rng(0), 0, 0, []
+    for path in slot_suite():
+        spec = read_scene_file(path)
+        height = env.reset(options={"scene": spec})[0]["height"][0].astype(np.float32)
+        lenient = graspable_pairs(height, env.heightmap_resolution, 16, thickness=LENIENT_PAD[0], width=LENIENT_PAD[1])
+        left_out = [(r, i, j) for r, i, j in np.argwhere(~lenient & (height > 0.01)[None])
+                    if env.world.object_under(*(float(v) for v in env.world.grid.pixel_to_world(i, j))) is not None]
+        for k in rng.choice(len(left_out), size=min(per_file, len(left_out)), replace=False):
+            r, i, j = (int(v) for v in left_out[k])
+            env.reset(options={"scene": spec})
+            info = env.step(env.codec.encode("grasp", r, i, j))[4]
+            tried, held = tried + 1, held + bool(info["grasp_success"])
+            if info["grasp_success"]:
+                rows.append({"file": os.path.basename(path), "rotation": r, "row": i, "col": j,
+                             "object": info["grasped_object"]})
+        print(f"{os.path.basename(path)}: {len(left_out)} left out, {tried} tried so far, {held} held", flush=True)
+    with open(out, "w", encoding="utf-8") as handle:
+        json.dump({"tried": tried, "held": held, "held_grasps": rows, "per_file": per_file}, handle, indent=1)
+    print(f"{held} of {tried} left-out grasps held; wrote {out}")
+    env.close()
+
+
 def _rows(path: str) -> list[dict]:
     with open(path, encoding="utf-8") as handle:
         return [json.loads(line) for line in handle if line.strip().endswith("}")]
@@ -124,6 +155,12 @@ def table(folder: str) -> None:
                      f"Wilson 95 % [{low:.0%}, {high:.0%}]); searches that ended within their budget: "
                      f"{exhausted} of {len(rows)}; {sum(r['simulated'] for r in rows)} actions simulated, "
                      f"{sum(r['seconds'] for r in rows) / 60:.0f} min.")
+    checked = os.path.join(folder, "filter_check.json")
+    if os.path.exists(checked):
+        with open(checked, encoding="utf-8") as handle:
+            check = json.load(handle)
+        lines.append(f"\nThe grasps the lenient pad test leaves out (`check-filter`, {check['per_file']} drawn at random "
+                     f"per file, over the bars and loose objects, as built): {check['held']} of {check['tried']} held.")
     with open(os.path.join(folder, "README.md"), "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines) + "\n")
     print("\n".join(lines))
@@ -216,6 +253,9 @@ def main() -> None:
     proof.add_argument("--budget", type=int, default=1500)
     tabled = sub.add_parser("table")
     tabled.add_argument("folder")
+    checked = sub.add_parser("check-filter")
+    checked.add_argument("--out", required=True)
+    checked.add_argument("--per-file", type=int, default=30)
     drawn = sub.add_parser("pictures")
     drawn.add_argument("plans")
     drawn.add_argument("file")
@@ -224,6 +264,8 @@ def main() -> None:
         write_suite()
     elif args.command == "prove":
         prove(args.oracle, args.out, args.repeats, args.budget)
+    elif args.command == "check-filter":
+        check_filter(args.out, args.per_file)
     elif args.command == "table":
         table(args.folder)
     else:
