@@ -67,11 +67,12 @@ def _done(out: str) -> set[tuple[str, int]]:
     return {(row["file"], row["repeat"]) for row in rows}
 
 
-def prove(oracle: str, out: str, repeats: int, budget: int) -> None:
+def prove(oracle: str, out: str, repeats: int, budget: int | None) -> None:
     profile = get_profile("fast")
     primitives = ("grasp",) if oracle == "grasp" else ("push", "grasp")
     env = PushGraspEnv(**profile.env_kwargs, primitives=primitives)
     search = grasp_only_search if oracle == "grasp" else push_grasp_search
+    budget = budget or (1500 if oracle == "grasp" else 3000)
     done = _done(out)
     os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
     for path in slot_suite():
@@ -250,7 +251,8 @@ def main() -> None:
     proof.add_argument("--oracle", choices=("grasp", "push"), required=True)
     proof.add_argument("--out", required=True)
     proof.add_argument("--repeats", type=int, default=2)
-    proof.add_argument("--budget", type=int, default=1500)
+    proof.add_argument("--budget", type=int, default=None,
+                       help="simulated actions per episode at most (default: 1500 grasping alone, 3000 pushing too)")
     tabled = sub.add_parser("table")
     tabled.add_argument("folder")
     checked = sub.add_parser("check-filter")

@@ -31,6 +31,7 @@ from sb3_pushgrasp.vision.heightmap import OCCUPIED_HEIGHT
 __all__ = ["LENIENT_PAD", "MAX_PUSHES_IN_A_ROW", "OracleEpisode", "grasp_only_search", "push_grasp_search"]
 
 LENIENT_PAD = (0.008, 0.015)  # metres: pads thinner and narrower than the hand's, so no grasp that could hold is left out
+MIDDLE_PAD = (0.011, 0.018)  # metres: between the two, to rank the candidates the strict pads refuse
 PUSH_START = (0.012, 0.036)  # metres from the nearest object where a tried push starts
 PUSH_STRIDE = 2  # pixels between tried grasp pixels
 PUSH_START_STRIDE = 3  # pixels between tried push starts
@@ -82,10 +83,12 @@ class _Replay:
 
 def grasp_candidates(env: PushGraspEnv, height: np.ndarray) -> list[int]:
     """Flat grasp actions worth trying on ``height`` ``(S, S)``: every rotation at every
-    :data:`PUSH_STRIDE`-th pixel over an object (walls excluded) that the lenient pads allow,
-    the strictly graspable first."""
+    :data:`PUSH_STRIDE`-th pixel over an object (walls excluded) that the lenient pads allow;
+    those the hand's own pads allow first, then those :data:`MIDDLE_PAD` allows, then the rest,
+    each tier in a fixed shuffled order (so that a search that stops early has seen every rotation)."""
     codec, resolution = env.codec, env.heightmap_resolution
     lenient = graspable_pairs(height, resolution, codec.num_rotations, thickness=LENIENT_PAD[0], width=LENIENT_PAD[1])
+    middle = graspable_pairs(height, resolution, codec.num_rotations, thickness=MIDDLE_PAD[0], width=MIDDLE_PAD[1])
     strict = graspable_pairs(height, resolution, codec.num_rotations)
     grid = np.zeros(height.shape, dtype=bool)
     grid[::PUSH_STRIDE, ::PUSH_STRIDE] = True
@@ -95,8 +98,11 @@ def grasp_candidates(env: PushGraspEnv, height: np.ndarray) -> list[int]:
         on_object[row, col] = env.world.object_under(float(x), float(y)) is not None
     chosen = lenient & on_object[None]
     grasp = codec.primitives.index("grasp")
-    ranked = sorted(map(tuple, np.argwhere(chosen)), key=lambda p: (not strict[p], p))
-    return [codec.encode(grasp, int(r), int(i), int(j)) for r, i, j in ranked]
+    pairs = [tuple(p) for p in np.argwhere(chosen)]
+    shuffle = np.random.default_rng(0).permutation(len(pairs))
+    tier = [0 if strict[p] else 1 if middle[p] else 2 for p in pairs]
+    ranked = sorted(range(len(pairs)), key=lambda k: (tier[k], shuffle[k]))
+    return [codec.encode(grasp, *(int(v) for v in pairs[k])) for k in ranked]
 
 
 def push_candidates(env: PushGraspEnv, height: np.ndarray) -> list[int]:
