@@ -67,7 +67,7 @@ def _done(out: str) -> set[tuple[str, int]]:
     return {(row["file"], row["repeat"]) for row in rows}
 
 
-def prove(oracle: str, out: str, repeats: int, budget: int | None) -> None:
+def prove(oracle: str, out: str, repeats: int, budget: int | None, only: list[str] | None = None) -> None:
     profile = get_profile("fast")
     primitives = ("grasp",) if oracle == "grasp" else ("push", "grasp")
     env = PushGraspEnv(**profile.env_kwargs, primitives=primitives)
@@ -77,6 +77,8 @@ def prove(oracle: str, out: str, repeats: int, budget: int | None) -> None:
     os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
     for path in slot_suite():
         name = os.path.basename(path)
+        if only and name not in only:
+            continue
         for repeat in range(repeats):
             if (name, repeat) in done:
                 continue
@@ -105,7 +107,7 @@ def check_filter(out: str, per_file: int) -> None:
     from sb3_pushgrasp.vision.graspability import graspable_pairs
 
     env = PushGraspEnv(**get_profile("fast").env_kwargs, primitives=("grasp",))
-    rng, held, tried, rows = np.random.default_rng(0), 0, 0, []
+    rng, held, tried, rows, on_bars, bars_held = np.random.default_rng(0), 0, 0, [], 0, 0
     for path in slot_suite():
         spec = read_scene_file(path)
         height = env.reset(options={"scene": spec})[0]["height"][0].astype(np.float32)
@@ -115,15 +117,19 @@ def check_filter(out: str, per_file: int) -> None:
         for k in rng.choice(len(left_out), size=min(per_file, len(left_out)), replace=False):
             r, i, j = (int(v) for v in left_out[k])
             env.reset(options={"scene": spec})
+            target = env.world.object_under(*(float(v) for v in env.world.grid.pixel_to_world(i, j)))
             info = env.step(env.codec.encode("grasp", r, i, j))[4]
             tried, held = tried + 1, held + bool(info["grasp_success"])
+            on_bars += bool(target and target.endswith("_bar"))
+            bars_held += bool(info["grasp_success"] and info["grasped_object"].endswith("_bar"))
             if info["grasp_success"]:
                 rows.append({"file": os.path.basename(path), "rotation": r, "row": i, "col": j,
                              "object": info["grasped_object"]})
         print(f"{os.path.basename(path)}: {len(left_out)} left out, {tried} tried so far, {held} held", flush=True)
     with open(out, "w", encoding="utf-8") as handle:
-        json.dump({"tried": tried, "held": held, "held_grasps": rows, "per_file": per_file}, handle, indent=1)
-    print(f"{held} of {tried} left-out grasps held; wrote {out}")
+        json.dump({"tried": tried, "held": held, "tried_at_bars": on_bars, "bars_held": bars_held, "held_grasps": rows,
+                   "per_file": per_file}, handle, indent=1)
+    print(f"{held} of {tried} left-out grasps held ({bars_held} of the {on_bars} at bars); wrote {out}")
     env.close()
 
 
@@ -161,7 +167,8 @@ def table(folder: str) -> None:
         with open(checked, encoding="utf-8") as handle:
             check = json.load(handle)
         lines.append(f"\nThe grasps the lenient pad test leaves out (`check-filter`, {check['per_file']} drawn at random "
-                     f"per file, over the bars and loose objects, as built): {check['held']} of {check['tried']} held.")
+                     f"per file over the objects, as built): {check['held']} of {check['tried']} held, "
+                     f"{check['bars_held']} of the {check['tried_at_bars']} aimed at a bar.")
     with open(os.path.join(folder, "README.md"), "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines) + "\n")
     print("\n".join(lines))
@@ -175,7 +182,7 @@ def _mark(axis, env: PushGraspEnv, action: int) -> None:
     dx, dy = math.cos(angle), math.sin(angle)
     if decoded.primitive == "push":
         axis.annotate("", xy=(x + env.push_distance * dx, y + env.push_distance * dy), xytext=(x, y),
-                      arrowprops=dict(arrowstyle="-|>", color="red", lw=2))
+                      arrowprops=dict(arrowstyle="-|>", color="red", lw=2.5, mutation_scale=22))
         return
     axis.plot([x - 0.04 * dx, x + 0.04 * dx], [y - 0.04 * dy, y + 0.04 * dy], color="red", lw=1.5)
     for side in (-1, 1):
@@ -239,7 +246,7 @@ def pictures(plans: str, name: str) -> None:
                      (f"the same bar, closing at 67.5 degrees to it: {'held' if result2.success else 'not held'} "
                       f"({result2.reason or 'held'})", frames2)],
                     "docs/slot_grasp_frames.png", f"{name}, as built: grasps into the slot seen along the pads (the "
-                    "pads come down on the rails' tops, 4 cm up, and close in the air)", (3.2, 2.6))
+                    "pads come down on the neighbouring bars or the rails, stop there and close in the air)", (3.2, 2.6))
     env.close()
 
 
@@ -251,6 +258,7 @@ def main() -> None:
     proof.add_argument("--oracle", choices=("grasp", "push"), required=True)
     proof.add_argument("--out", required=True)
     proof.add_argument("--repeats", type=int, default=2)
+    proof.add_argument("--files", nargs="+", help="only these files of the suite (names; default: all)")
     proof.add_argument("--budget", type=int, default=None,
                        help="simulated actions per episode at most (default: 1500 grasping alone, 3000 pushing too)")
     tabled = sub.add_parser("table")
@@ -265,7 +273,7 @@ def main() -> None:
     if args.command == "write":
         write_suite()
     elif args.command == "prove":
-        prove(args.oracle, args.out, args.repeats, args.budget)
+        prove(args.oracle, args.out, args.repeats, args.budget, args.files)
     elif args.command == "check-filter":
         check_filter(args.out, args.per_file)
     elif args.command == "table":
