@@ -145,7 +145,7 @@ def table(folder: str) -> None:
              "Written by `benchmarks/slot_scenes.py table` from the two oracles' episode files here "
              "(`prove --oracle grasp|push`; the fast profile's env: 112 x 112 height map, 16 rotations). "
              "Each shipped file is played as written and jittered along its rails.", "",
-             "| file | bars + loose | grasp only: cleared | objects grasped | push + grasp: cleared | pushes | "
+             "| file | objects | grasp only: cleared | objects grasped | push + grasp: cleared | pushes | "
              "objects grasped |", "| --- | --- | --- | --- | --- | --- | --- |"]
     for name in sorted({r["file"] for r in grasp + push}):
         g = [r for r in grasp if r["file"] == name]
@@ -162,6 +162,13 @@ def table(folder: str) -> None:
                      f"Wilson 95 % [{low:.0%}, {high:.0%}]); searches that ended within their budget: "
                      f"{exhausted} of {len(rows)}; {sum(r['simulated'] for r in rows)} actions simulated, "
                      f"{sum(r['seconds'] for r in rows) / 60:.0f} min.")
+    short = [r for r in push if not r["cleared"]]
+    if short:
+        left = ", ".join(f"{r['file']} (repeat {r['repeat']}): {r['objects'] - r['grasped']} left"
+                         + ("" if r["exhausted"] else ", budget spent") for r in short)
+        lines.append(f"\nWhere pushing first did not clear the table: {left}.")
+    lines.append("\nGrasping alone tries every candidate it offers, so the order it tries them in changes nothing it "
+                 "finds; pushing first tries the first 24 grasps of a state, then pushes.")
     checked = os.path.join(folder, "filter_check.json")
     if os.path.exists(checked):
         with open(checked, encoding="utf-8") as handle:
