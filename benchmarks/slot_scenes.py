@@ -60,11 +60,8 @@ def write_suite() -> None:
 
 
 def _done(out: str) -> set[tuple[str, int]]:
-    if not os.path.exists(out):
-        return set()
-    with open(out, encoding="utf-8") as handle:
-        rows = [json.loads(line) for line in handle if line.strip().endswith("}")]
-    return {(row["file"], row["repeat"]) for row in rows}
+    """The ``(file, repeat)`` episodes already in ``out``."""
+    return {(row["file"], row["repeat"]) for row in _rows(out)} if os.path.exists(out) else set()
 
 
 def prove(oracle: str, out: str, repeats: int, budget: int | None, only: list[str] | None = None) -> None:
@@ -112,8 +109,9 @@ def check_filter(out: str, per_file: int) -> None:
         spec = read_scene_file(path)
         height = env.reset(options={"scene": spec})[0]["height"][0].astype(np.float32)
         lenient = graspable_pairs(height, env.heightmap_resolution, 16, thickness=LENIENT_PAD[0], width=LENIENT_PAD[1])
-        left_out = [(r, i, j) for r, i, j in np.argwhere(~lenient & (height > 0.01)[None])
-                    if env.world.object_under(*(float(v) for v in env.world.grid.pixel_to_world(i, j))) is not None]
+        over = {(int(i), int(j)) for i, j in np.argwhere(height > 0.01)
+                if env.world.object_under(*(float(v) for v in env.world.grid.pixel_to_world(i, j))) is not None}
+        left_out = [(r, i, j) for r, i, j in np.argwhere(~lenient) if (int(i), int(j)) in over]
         for k in rng.choice(len(left_out), size=min(per_file, len(left_out)), replace=False):
             r, i, j = (int(v) for v in left_out[k])
             env.reset(options={"scene": spec})

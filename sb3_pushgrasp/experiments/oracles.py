@@ -2,9 +2,9 @@
 actions, played through its physics, that know nothing a camera could not see but the scene file.
 
 - :func:`grasp_only_search`: grasping alone. Every rotation at every other height-map pixel over an
-  object whose open pads a lenient reading of the height map leaves room for, tried in the order
-  the strict graspability measure likes best; each grasp that holds opens a branch (one per object
-  first grasped at a state), searched depth first for an order that clears the table.
+  object whose open pads a lenient reading of the height map leaves room for (:func:`grasp_candidates`);
+  each grasp that holds opens a branch (one per object first grasped at a state), searched depth
+  first for an order that clears the table.
 - :func:`push_grasp_search`: the first :data:`GRASPS_PER_STATE` of those grasps (it proves that a way
   exists, so it need not try all); where none holds, pushes that start on the table beside an object
   and go towards it, the ones that leave the most graspable pairs searched first, up to
@@ -33,7 +33,7 @@ __all__ = ["LENIENT_PAD", "MAX_PUSHES_IN_A_ROW", "OracleEpisode", "grasp_only_se
 LENIENT_PAD = (0.008, 0.015)  # metres: pads thinner and narrower than the hand's, so no grasp that could hold is left out
 MIDDLE_PAD = (0.011, 0.018)  # metres: between the two, to rank the candidates the strict pads refuse
 PUSH_START = (0.012, 0.036)  # metres from the nearest object where a tried push starts
-PUSH_STRIDE = 2  # pixels between tried grasp pixels
+GRASP_STRIDE = 2  # pixels between tried grasp pixels
 PUSH_START_STRIDE = 3  # pixels between tried push starts
 PUSHES_TO_FOLLOW = 3  # pushes searched further at a state, the best by graspable pairs first
 MAX_PUSHES_IN_A_ROW = 3
@@ -83,26 +83,36 @@ class _Replay:
 
 def grasp_candidates(env: PushGraspEnv, height: np.ndarray) -> list[int]:
     """Flat grasp actions worth trying on ``height`` ``(S, S)``: every rotation at every
-    :data:`PUSH_STRIDE`-th pixel over an object (walls excluded) that the lenient pads allow;
+    :data:`GRASP_STRIDE`-th pixel over an object (walls excluded) that the lenient pads allow;
     those the hand's own pads allow first, then those :data:`MIDDLE_PAD` allows, then the rest,
     each tier in a fixed shuffled order (so that a search that stops early has seen every rotation)."""
+    return [action for action, _ in _targeted_grasp_candidates(env, height)]
+
+
+def _targeted_grasp_candidates(env: PushGraspEnv, height: np.ndarray) -> list[tuple[int, str]]:
+    """:func:`grasp_candidates`, each with the object under its pixel in the world as it is now."""
     codec, resolution = env.codec, env.heightmap_resolution
     lenient = graspable_pairs(height, resolution, codec.num_rotations, thickness=LENIENT_PAD[0], width=LENIENT_PAD[1])
     middle = graspable_pairs(height, resolution, codec.num_rotations, thickness=MIDDLE_PAD[0], width=MIDDLE_PAD[1])
     strict = graspable_pairs(height, resolution, codec.num_rotations)
     grid = np.zeros(height.shape, dtype=bool)
-    grid[::PUSH_STRIDE, ::PUSH_STRIDE] = True
-    on_object = np.zeros(height.shape, dtype=bool)
+    grid[::GRASP_STRIDE, ::GRASP_STRIDE] = True
+    under: dict[tuple[int, int], str] = {}
     for row, col in np.argwhere(grid & (height > OCCUPIED_HEIGHT)):
         x, y = env.world.grid.pixel_to_world(row, col)
-        on_object[row, col] = env.world.object_under(float(x), float(y)) is not None
+        name = env.world.object_under(float(x), float(y))
+        if name is not None:
+            under[(int(row), int(col))] = name
+    on_object = np.zeros(height.shape, dtype=bool)
+    for row, col in under:
+        on_object[row, col] = True
     chosen = lenient & on_object[None]
     grasp = codec.primitives.index("grasp")
-    pairs = [tuple(p) for p in np.argwhere(chosen)]
+    pairs = [tuple(int(v) for v in p) for p in np.argwhere(chosen)]
     shuffle = np.random.default_rng(0).permutation(len(pairs))
     tier = [0 if strict[p] else 1 if middle[p] else 2 for p in pairs]
     ranked = sorted(range(len(pairs)), key=lambda k: (tier[k], shuffle[k]))
-    return [codec.encode(grasp, *(int(v) for v in pairs[k])) for k in ranked]
+    return [(codec.encode(grasp, *pairs[k]), under[pairs[k][1:]]) for k in ranked]
 
 
 def push_candidates(env: PushGraspEnv, height: np.ndarray) -> list[int]:
@@ -164,10 +174,10 @@ class _Search:
     def _grasps(self, actions: list[int], height: np.ndarray) -> bool:
         """Try the state's grasp candidates (the world is at the state); search on from each that
         holds an object no earlier branch of this state began with."""
-        candidates = grasp_candidates(self.env, height)[:self.grasps_per_state]
-        targets = [self._target(action) for action in candidates]  # read before any try changes the world
+        # the objects under the candidates are read before any try changes the world
+        candidates = _targeted_grasp_candidates(self.env, height)[:self.grasps_per_state]
         first_grasped: set[str] = set()
-        for action, target in zip(candidates, targets, strict=True):
+        for action, target in candidates:
             if self.replay.spent:
                 return False
             if target in first_grasped:
@@ -181,11 +191,6 @@ class _Search:
                 if self._state([*actions, action], info, pushes_in_a_row=0):
                     return True
         return False
-
-    def _target(self, action: int) -> str | None:
-        decoded = self.env.codec.decode(action)
-        x, y = self.env.world.grid.pixel_to_world(decoded.row, decoded.col)
-        return self.env.world.object_under(float(x), float(y))
 
     def _pushes(self, actions: list[int], height: np.ndarray, pushes_in_a_row: int) -> bool:
         scored = []

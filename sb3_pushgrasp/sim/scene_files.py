@@ -43,14 +43,9 @@ SCENE_FILE_HELP = ("each line: SHAPE X Y Z|drop YAW_DEG [R G B], or a fixed wall
                    "HEIGHT [R G B] (metres, degrees, colour in [0, 1]); '#' starts a comment")
 
 
-def _numbers(fields: list[str], where: str, line: str) -> list[float]:
-    try:
-        values = [float(v) for v in fields]
-    except ValueError as error:
-        raise ValueError(f"{where}: {error}; {SCENE_FILE_HELP}") from None
-    if not all(math.isfinite(v) for v in values):
-        raise ValueError(f"{where}: numbers must be finite, got {line!r}")
-    return values
+def _check_numbers(values: list[float], rgb: tuple[float, ...] | list[float], where: str, line: str) -> None:
+    if not all(math.isfinite(v) for v in values) or not all(0.0 <= c <= 1.0 for c in rgb):
+        raise ValueError(f"{where}: numbers must be finite and colours in [0, 1], got {line!r}")
 
 
 def _parse_wall_line(line: str, number: int, path: str) -> WallSpec:
@@ -59,9 +54,12 @@ def _parse_wall_line(line: str, number: int, path: str) -> WallSpec:
     if len(fields) not in (6, 9):
         raise ValueError(f"{where}: a wall needs 6 or 9 fields after 'wall', got {len(fields)} in {line!r}; "
                          f"{SCENE_FILE_HELP}")
-    x, y, yaw, length, thickness, height, *rgb = _numbers(fields, where, line)
-    if not all(0.0 <= c <= 1.0 for c in rgb):
-        raise ValueError(f"{where}: colours must be in [0, 1], got {line!r}")
+    try:
+        values = [float(v) for v in fields]
+    except ValueError as error:
+        raise ValueError(f"{where}: {error}; {SCENE_FILE_HELP}") from None
+    x, y, yaw, length, thickness, height, *rgb = values
+    _check_numbers(values, rgb, where, line)
     color = (*rgb, 1.0) if rgb else WALL_COLOR
     return WallSpec(x, y, math.radians(yaw), length, thickness, height, color, line=number)  # type: ignore[arg-type]
 
@@ -82,9 +80,7 @@ def _parse_scene_line(line: str, number: int, path: str, folder: str) -> ObjectS
         rgb = tuple(float(v) for v in fields[5:8]) if len(fields) == 8 else PALETTE[(number - 1) % len(PALETTE)][:3]
     except ValueError as error:
         raise ValueError(f"{where}: {error}; {SCENE_FILE_HELP}") from None
-    values = [x, y, yaw, *rgb] + ([] if z is None else [z])
-    if not all(math.isfinite(v) for v in values) or not all(0.0 <= c <= 1.0 for c in rgb):
-        raise ValueError(f"{where}: numbers must be finite and colours in [0, 1], got {line!r}")
+    _check_numbers([x, y, yaw, *rgb] + ([] if z is None else [z]), rgb, where, line)
     return ObjectSpec(shape, x, y, z, yaw, (*rgb, 1.0), line=number)  # type: ignore[arg-type]
 
 
@@ -99,9 +95,11 @@ def read_scene_file(path: str) -> SceneSpec:
     objects, walls = [], []
     for number, raw in enumerate(lines, start=1):
         line = raw.split("#", 1)[0].strip()
-        if line.split(maxsplit=1)[0:1] == ["wall"]:
+        if not line:
+            continue
+        if line.split(maxsplit=1)[0] == "wall":
             walls.append(_parse_wall_line(line, number, path))
-        elif line:
+        else:
             objects.append(_parse_scene_line(line, number, path, folder))
     if not objects:
         raise ValueError(f"scene file {path!r} holds no objects; {SCENE_FILE_HELP}")

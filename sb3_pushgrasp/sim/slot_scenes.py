@@ -63,8 +63,9 @@ def _slot(rng: np.random.Generator, bars: int, centre: np.ndarray, yaw: float,
 def _room_radius(bars: int) -> float:
     """Radius of a circle about the slot's centre that holds it, the bars pushed 5 cm out, and a
     pusher's start beyond them, metres."""
-    half_length = ALL_SHAPES["bar"].half_extents[0] + 0.05 + 0.04
-    half_width = bars * 0.0255 / 2 + RAIL_THICKNESS
+    bar_half_length, bar_half_width = ALL_SHAPES["bar"].half_extents[:2]
+    half_length = bar_half_length + 0.05 + 0.04
+    half_width = bars * (2 * bar_half_width + PACKED_GAP) / 2 + RAIL_THICKNESS
     return math.hypot(half_length, half_width)
 
 
