@@ -88,7 +88,7 @@ def prove(oracle: str, out: str, repeats: int, budget: int | None, only: list[st
                    "grasped": result.grasped, "objects": result.objects, "pushes": result.pushes,
                    "plan": [str(env.codec.decode(a)) for a in result.actions], "actions": result.actions,
                    "simulated": result.simulated,
-                   "exhausted": result.exhausted, "seconds": round(time.perf_counter() - start, 1)}
+                   "exhausted": result.exhausted, "diverged": result.diverged, "seconds": round(time.perf_counter() - start, 1)}
             with open(out, "a", encoding="utf-8") as handle:
                 handle.write(json.dumps(row) + "\n")
                 handle.flush()
@@ -160,6 +160,9 @@ def table(folder: str) -> None:
                      f"Wilson 95 % [{low:.0%}, {high:.0%}]); searches that ended within their budget: "
                      f"{exhausted} of {len(rows)}; {sum(r['simulated'] for r in rows)} actions simulated, "
                      f"{sum(r['seconds'] for r in rows) / 60:.0f} min.")
+    diverged = [r for r in grasp + push if r.get("diverged")]
+    lines.append(f"\nPlans that cleared the table in a search's restored world but not replayed from the spec "
+                 f"(counted as not cleared): {len(diverged)}.")
     short = [r for r in push if not r["cleared"]]
     if short:
         left = ", ".join(f"{r['file']} (repeat {r['repeat']}): {r['objects'] - r['grasped']} left"

@@ -279,3 +279,33 @@ def test_target_object_is_the_top_object_under_the_action(tmp_path):
     _, _, _, _, info = env.step(env.codec.encode("push", 0, int(row), int(col)))
     assert info["target_object"] is None and info["grasped_object"] is None
     env.close()
+
+
+def test_a_saved_state_comes_back_until_an_object_leaves_the_table(tmp_path):
+    env = PushGraspEnv(heightmap_size=64, num_rotations=4, camera_image_size=(160, 120),
+                       scenario=one_object_scene(tmp_path, count=2))
+    try:
+        with pytest.raises(RuntimeError, match="reset"):
+            env.save_state()
+        observation, counts = env.reset(seed=0)
+        first = env.world.object_names[0]
+        pose = env.world.sim.pose(first)[0]
+        state = env.save_state()
+        row, col = env.world.grid.world_to_pixel(0.44, 0.0)  # 6 cm left of the first cube, pushing it along +x
+        info = env.step(env.codec.encode("push", 0, int(row), int(col)))[4]
+        assert info["changed_pixels"] > 0 and env._steps == 1
+        back, back_counts = env.restore_state(state)
+        assert back_counts == counts and env._steps == 0
+        for key in observation:
+            np.testing.assert_array_equal(back[key], observation[key])
+        names = env.world.object_names
+        np.testing.assert_array_equal(env.world.sim.pose(first)[0], pose)  # the pushed cube is back
+        row, col = env.world.grid.world_to_pixel(0.5, 0.0)
+        assert env.step(env.codec.encode("grasp", 0, int(row), int(col)))[4]["grasp_success"]
+        assert len(env.world.object_names) == len(names) - 1
+        with pytest.raises(ValueError, match="no longer fits this world"):
+            env.restore_state(state)  # PyBullet cannot bring the grasped body back
+        env.discard_state(state)
+        env.discard_state(state)  # freeing twice is harmless
+    finally:
+        env.close()

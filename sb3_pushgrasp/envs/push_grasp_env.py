@@ -8,6 +8,7 @@ from __future__ import annotations
 import copy
 import warnings
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -21,15 +22,25 @@ from sb3_pushgrasp.sim.contact import ContactModel
 from sb3_pushgrasp.sim.primitives import GRASP_DEPTH, MIN_GRASP_Z
 from sb3_pushgrasp.sim.scene_families import generate_scene
 from sb3_pushgrasp.sim.scene_spec import SceneSpec, object_shape
-from sb3_pushgrasp.sim.simulator import display_problem
+from sb3_pushgrasp.sim.simulator import SavedState, display_problem
 from sb3_pushgrasp.sim.tabletop import ActionOutcome, Tabletop
 from sb3_pushgrasp.vision.change import change_threshold_pixels, changed_pixels
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, Heightmap, WorkspaceBounds
 
-__all__ = ["PushGraspEnv", "change_threshold_pixels", "changed_pixels"]  # the change criterion: vision.change
+__all__ = ["EnvState", "PushGraspEnv", "change_threshold_pixels", "changed_pixels"]  # the change criterion: vision.change
 
 PUSH_CLEARANCE = 0.01  # push this far above the local support surface, metres
 RENDER_SIZE = (480, 360)
+
+
+@dataclass(frozen=True)
+class EnvState:
+    """An episode as :meth:`PushGraspEnv.save_state` found it: the world's saved physics, the
+    env's counters ``(placed, grasped, out, steps, no_change, episode_limit)`` and its heightmap."""
+
+    world: SavedState
+    counters: tuple[int, int, int, int, int, int]
+    heightmap: Heightmap
 
 
 class PushGraspEnv(gym.Env):
@@ -183,6 +194,31 @@ class PushGraspEnv(gym.Env):
         # The env's own reward: 1 per successful grasp, 0 for a step that lost an object (docs/design.md §6).
         reward = float(bool(success) and out_now == 0)
         return self._observation(), reward, terminated, truncated, info
+
+    # -- saved states: searches over actions (experiments.oracles) --------------------------------
+    def save_state(self) -> EnvState:
+        """The episode as it is now (physics, counters, observation). :meth:`restore_state` puts the
+        env back while no object has left the table since: a grasp that held, or an object out of
+        the workspace, removes a body, which PyBullet cannot restore (replay the episode then).
+        :meth:`discard_state` frees the memory."""
+        self._require_open()
+        if self._heightmap is None:
+            raise RuntimeError("call reset() before save_state()")
+        counters = (self._placed, self._grasped, self._out, self._steps, self._no_change, self._episode_limit)
+        return EnvState(self.world.save_state(), counters, self._heightmap)
+
+    def restore_state(self, state: EnvState) -> tuple[dict, dict]:
+        """Back to ``state``: the observation and counts then. ``ValueError`` where objects have
+        left the table since, or a reset came between."""
+        self._require_open()
+        self.world.restore_state(state.world)
+        self._placed, self._grasped, self._out, self._steps, self._no_change, self._episode_limit = state.counters
+        self._heightmap = state.heightmap
+        return self._observation(), self._counts()
+
+    def discard_state(self, state: EnvState) -> None:
+        """Free ``state``'s saved physics (one already freed is ignored)."""
+        self.world.discard_state(state.world)
 
     def render(self) -> np.ndarray | None:
         """``"rgb_array"``: an oblique RGB view ``(360, 480, 3)`` uint8 of the table and the arm, seen

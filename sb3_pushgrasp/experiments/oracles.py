@@ -10,9 +10,14 @@ actions, played through its physics, that know nothing a camera could not see bu
   and go towards it, the ones that leave the most graspable pairs searched first, up to
   :data:`MAX_PUSHES_IN_A_ROW` before a grasp must hold.
 
-PyBullet cannot restore a world from which a grasp removed a body, so every try replays the
-episode's actions so far from the scene spec (the physics is deterministic: a given spec and
-actions give the same table bit for bit). A search stops after ``budget`` simulated actions.
+Every state a search goes on from is replayed from the scene spec (the physics is deterministic: a
+spec and actions give the same table bit for bit), and saved (``PushGraspEnv.save_state``); the tries
+from it start from that saved world restored, which is cheaper than a replay but not the replayed
+world bit for bit (a try after another can end some millimetres apart). So a try that held, or a push
+worth following, is replayed before the search goes on, and goes on only where the replay agrees; the
+best plan is replayed once more at the end (``OracleEpisode.diverged`` where that disagrees). A
+grasp that removed a body, or a fall, leaves no saved state that fits: the next try replays.
+A search stops after ``budget`` simulated actions (tries and replays).
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
-from sb3_pushgrasp.envs.push_grasp_env import PushGraspEnv
+from sb3_pushgrasp.envs.push_grasp_env import EnvState, PushGraspEnv
 from sb3_pushgrasp.sim.scene_spec import SceneSpec
 from sb3_pushgrasp.vision.graspability import graspable_pairs
 from sb3_pushgrasp.vision.heightmap import OCCUPIED_HEIGHT
@@ -51,6 +56,8 @@ class OracleEpisode:
     :param simulated: actions the search played (its cost).
     :param exhausted: the search ended before its budget ran out (False: it ran out, so a table it
         did not clear is not shown unclearable).
+    :param diverged: the plan cleared the table in the search's restored world but not replayed from
+        the spec (``cleared`` and ``grasped`` are the replay's).
     """
 
     cleared: bool = False
@@ -60,25 +67,57 @@ class OracleEpisode:
     pushes: int = 0
     simulated: int = 0
     exhausted: bool = True
+    diverged: bool = False
 
 
-class _Replay:
-    """Plays ``actions`` on a fresh build of ``spec``; counts what it simulates."""
+class _World:
+    """Brings ``env`` to the state a list of actions reaches from ``spec`` (module docstring): replayed
+    (exact), or restored from the saved exact state (cheaper, for tries). Counts what it simulates."""
 
     def __init__(self, env: PushGraspEnv, spec: SceneSpec, budget: int) -> None:
         self.env, self.spec, self.budget, self.simulated = env, spec, budget, 0
+        self._here: tuple[int, ...] | None = None
+        self._exact = False  # the env got where it is by a reset and steps, with no restore between
+        self._now: tuple[dict, dict] = ({}, {})
+        self._saved: dict[tuple[int, ...], EnvState] = {}
 
     @property
     def spent(self) -> bool:
         return self.simulated >= self.budget
 
-    def play(self, actions: list[int]) -> tuple[dict, dict]:
-        """The observation and info after ``actions`` (the reset's info for none)."""
+    def at(self, actions: list[int], exact: bool = False) -> tuple[dict, dict]:
+        """The observation and info after ``actions`` (the reset's info for none), the env there:
+        replayed where ``exact``, else restored where a saved state fits."""
+        key = tuple(actions)
+        if key == self._here and (self._exact or not exact):
+            if self._exact and key not in self._saved:
+                self._saved[key] = self.env.save_state()  # for the tries that follow
+            return self._now
+        saved = None if exact else self._saved.get(key)
+        try:
+            if saved is None:
+                return self.replay(actions)
+            self._now, self._here, self._exact = self.env.restore_state(saved), key, False
+        except ValueError:  # bodies left the table since it was saved
+            return self.replay(actions)
+        return self._now
+
+    def step(self, action: int) -> tuple[dict, dict]:
+        """One action from where the env is: its observation and info."""
+        observation, _, _, _, info = self.env.step(action)
+        self.simulated += 1
+        self._here, self._now = (*(self._here or ()), action), (observation, info)
+        return self._now
+
+    def replay(self, actions: list[int]) -> tuple[dict, dict]:
+        """Rebuild ``spec``, play ``actions`` and save the state (every earlier one is freed by the reset)."""
+        self._saved.clear()
         observation, info = self.env.reset(options={"scene": self.spec})
+        self._here, self._now, self._exact = (), (observation, info), True
         for action in actions:
-            observation, _, _, _, info = self.env.step(action)
-            self.simulated += 1
-        return observation, info
+            self.step(action)
+        self._saved[self._here] = self.env.save_state()
+        return self._now
 
 
 def grasp_candidates(env: PushGraspEnv, height: np.ndarray) -> list[int]:
@@ -141,7 +180,7 @@ def _graspable_count(env: PushGraspEnv, height: np.ndarray) -> int:
 class _Search:
     def __init__(self, env: PushGraspEnv, spec: SceneSpec, budget: int, pushes: bool,
                  grasps_per_state: int | None) -> None:
-        self.replay = _Replay(env, spec, budget)
+        self.world = _World(env, spec, budget)
         self.env, self.pushes, self.grasps_per_state = env, pushes, grasps_per_state
         self.best = OracleEpisode()
 
@@ -152,63 +191,67 @@ class _Search:
             self.best.pushes = sum(self.env.codec.decode(a).primitive == "push" for a in actions)
 
     def run(self) -> OracleEpisode:
-        _, info = self.replay.play([])
+        _, info = self.world.at([], exact=True)
         self.best.objects = int(info["num_objects"])
-        cleared = self._state([], info, pushes_in_a_row=0)
-        self.best.cleared = cleared
-        self.best.simulated = self.replay.simulated
-        self.best.exhausted = not self.replay.spent
+        cleared = self._state([], pushes_in_a_row=0)
+        self.best.exhausted = not self.world.spent
+        _, info = self.world.replay(self.best.actions)  # the proof: the plan as replayed from the spec
+        self.best.grasped = int(info.get("objects_grasped", 0))
+        self.best.cleared = info.get("objects_remaining", 1) == 0 and int(info.get("objects_out", 0)) == 0
+        self.best.diverged = cleared and not self.best.cleared
+        self.best.simulated = self.world.simulated
         return self.best
 
-    def _state(self, actions: list[int], info: dict, pushes_in_a_row: int) -> bool:
-        """Search on from the state ``actions`` reach; True where the table was cleared."""
+    def _state(self, actions: list[int], pushes_in_a_row: int) -> bool:
+        """Search on from the state ``actions`` reach (replayed); True where the table was cleared."""
+        observation, info = self.world.at(actions, exact=True)
         self._record(actions, info)
         if info.get("objects_remaining", 1) == 0:
             return int(info.get("objects_out", 0)) == 0
-        observation, _ = self.replay.play(actions)
         height = observation["height"][0].astype(np.float32)
         if self._grasps(actions, height):
             return True
         return self.pushes and pushes_in_a_row < MAX_PUSHES_IN_A_ROW and self._pushes(actions, height, pushes_in_a_row)
 
     def _grasps(self, actions: list[int], height: np.ndarray) -> bool:
-        """Try the state's grasp candidates (the world is at the state); search on from each that
-        holds an object no earlier branch of this state began with."""
+        """Try the state's grasp candidates; search on from each that holds (replayed) an object no
+        earlier branch of this state began with."""
         # the objects under the candidates are read before any try changes the world
         candidates = _targeted_grasp_candidates(self.env, height)[:self.grasps_per_state]
         first_grasped: set[str] = set()
         for action, target in candidates:
-            if self.replay.spent:
+            if self.world.spent:
                 return False
             if target in first_grasped:
                 continue  # that object's branch was searched already
-            self.replay.play(actions)
-            _, _, _, _, info = self.env.step(action)
-            self.replay.simulated += 1
-            grasped = info["grasped_object"]
-            if info["grasp_success"] and info["objects_out_step"] == 0 and grasped not in first_grasped:
-                first_grasped.add(grasped)
-                if self._state([*actions, action], info, pushes_in_a_row=0):
+            self.world.at(actions)
+            if not _held(self.world.step(action)[1], first_grasped):
+                continue
+            replayed = self.world.at([*actions, action], exact=True)[1]
+            if _held(replayed, first_grasped):  # the restored world's try agrees with the replay
+                first_grasped.add(replayed["grasped_object"])
+                if self._state([*actions, action], pushes_in_a_row=0):
                     return True
         return False
 
     def _pushes(self, actions: list[int], height: np.ndarray, pushes_in_a_row: int) -> bool:
         scored = []
         for action in push_candidates(self.env, height):
-            if self.replay.spent:
+            if self.world.spent:
                 break
-            self.replay.play(actions)
-            observation, _, _, _, info = self.env.step(action)
-            self.replay.simulated += 1
+            self.world.at(actions)
+            observation, info = self.world.step(action)
             if info["objects_out_step"] or not info["executed"] or info["changed_pixels"] == 0:
                 continue
             after = observation["height"][0].astype(np.float32)
-            scored.append((_graspable_count(self.env, after), info["changed_pixels"], action, info))
+            scored.append((_graspable_count(self.env, after), info["changed_pixels"], action))
         scored.sort(key=lambda item: (-item[0], -item[1]))
-        for _, _, action, info in scored[:PUSHES_TO_FOLLOW]:
-            if self._state([*actions, action], info, pushes_in_a_row + 1):
-                return True
-        return False
+        return any(self._state([*actions, action], pushes_in_a_row + 1) for _, _, action in scored[:PUSHES_TO_FOLLOW])
+
+
+def _held(info: dict, first_grasped: set[str]) -> bool:
+    """A grasp held an object, lost none and began no branch searched already."""
+    return bool(info["grasp_success"]) and info["objects_out_step"] == 0 and info["grasped_object"] not in first_grasped
 
 
 def grasp_only_search(env: PushGraspEnv, spec: SceneSpec, budget: int = 3000) -> OracleEpisode:

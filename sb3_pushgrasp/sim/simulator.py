@@ -18,7 +18,7 @@ with quiet_output():  # PyBullet prints its build time on import
     import pybullet_data
     from pybullet_utils import bullet_client
 
-__all__ = ["TABLE_COLOR", "SettleResult", "Simulator", "display_problem"]
+__all__ = ["TABLE_COLOR", "SavedState", "SettleResult", "Simulator", "display_problem"]
 
 CONNECTION_MODES = {"direct": pybullet.DIRECT, "gui": pybullet.GUI}
 TABLE_COLOR = (0.72, 0.72, 0.70, 1.0)  # RGBA of the table top
@@ -61,6 +61,15 @@ class SettleResult:
     at_rest: bool
 
 
+@dataclass(frozen=True)
+class SavedState:
+    """A world state kept by :meth:`Simulator.save_state`: PyBullet's state id and the world's
+    generation of bodies when it was taken (restorable only in the same generation)."""
+
+    state_id: int
+    generation: int
+
+
 class Simulator:
     """A PyBullet world with a flat table whose top is at ``z = 0``.
 
@@ -92,6 +101,8 @@ class Simulator:
         self._watcher: Callable[[], None] | None = None
         self._watch_every = self._watched_steps = 1
         self._before_step: list[Callable[[], None]] = []
+        self._generation = 0  # changes whenever bodies leave the world: saved states then no longer fit it
+        self._saved: set[int] = set()
         self._configure()
 
     def _configure(self) -> None:
@@ -106,11 +117,37 @@ class Simulator:
     def reset(self) -> None:
         """Empty the world and rebuild the table, as if new: the same commands then give the same
         results bit for bit. Bodies added before (the robot too) are gone and must be added again."""
+        for state_id in self._saved:
+            self.client.removeState(state_id)
+        self._saved.clear()
+        self._generation += 1
         self.client.resetSimulation()
         self._before_step.clear()
         self._bodies.clear()
         self._objects.clear()
         self._configure()
+
+    # -- saved states -----------------------------------------------------------------------------
+    def save_state(self) -> SavedState:
+        """PyBullet's in-memory copy of the world now (every body's pose and velocity, the contacts),
+        restorable until a body leaves the world (:meth:`remove_body`, :meth:`reset`)."""
+        state_id = self.client.saveState()
+        self._saved.add(state_id)
+        return SavedState(state_id, self._generation)
+
+    def restore_state(self, saved: SavedState) -> None:
+        """Put the world back as :meth:`save_state` found it; ``ValueError`` where bodies have left
+        since (PyBullet can restore only the same bodies) or the state was discarded."""
+        if saved.generation != self._generation or saved.state_id not in self._saved:
+            raise ValueError(f"saved state {saved.state_id} no longer fits this world: bodies have left it since, "
+                             "or it was discarded; replay the episode instead")
+        self.client.restoreState(stateId=saved.state_id)
+
+    def discard_state(self, saved: SavedState) -> None:
+        """Free a saved state's memory (one already freed, or freed by a reset, is ignored)."""
+        if saved.state_id in self._saved:
+            self._saved.discard(saved.state_id)
+            self.client.removeState(saved.state_id)
 
     # -- bodies ---------------------------------------------------------------------------------
     def _add_table(self) -> None:
@@ -151,6 +188,7 @@ class Simulator:
     def remove_body(self, name: str) -> None:
         """Remove the body called ``name`` from the world."""
         self.client.removeBody(self.body(name))
+        self._generation += 1
         del self._bodies[name]
         self._objects.discard(name)
         self.wake_objects()  # what rested on it must fall: nothing touches a sleeping body to wake it

@@ -15,7 +15,7 @@ from sb3_pushgrasp.sim.panda import Panda
 from sb3_pushgrasp.sim.placement import place_scene, remove_objects_outside
 from sb3_pushgrasp.sim.primitives import grasp, push
 from sb3_pushgrasp.sim.scene_spec import SceneBuild, SceneSpec
-from sb3_pushgrasp.sim.simulator import TABLE_COLOR, Simulator
+from sb3_pushgrasp.sim.simulator import TABLE_COLOR, SavedState, Simulator
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, Heightmap, HeightmapGrid, WorkspaceBounds
 
 __all__ = ["PRIMITIVES", "ActionOutcome", "Tabletop"]
@@ -113,6 +113,17 @@ class Tabletop:
         self.sim.settle(max_steps=SETTLE_STEPS)
         out = tuple(remove_objects_outside(self.sim, self.bounds))
         return ActionOutcome(executed, success, name, out, reason)
+
+    def save_state(self) -> SavedState:
+        """The world now, restorable while no body leaves it (:meth:`Simulator.save_state`)."""
+        return self.sim.save_state()
+
+    def restore_state(self, saved: SavedState) -> None:
+        """Back to ``saved``; ``ValueError`` where bodies have left the world since."""
+        self.sim.restore_state(saved)
+
+    def discard_state(self, saved: SavedState) -> None:
+        self.sim.discard_state(saved)
 
     @property
     def object_names(self) -> list[str]:
