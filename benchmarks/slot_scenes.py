@@ -160,6 +160,11 @@ def table(folder: str) -> None:
                      f"Wilson 95 % [{low:.0%}, {high:.0%}]); searches that ended within their budget: "
                      f"{exhausted} of {len(rows)}; {sum(r['simulated'] for r in rows)} actions simulated, "
                      f"{sum(r['seconds'] for r in rows) / 60:.0f} min.")
+    for label, rows in (("grasp only", grasp), ("push + grasp", push)):
+        replayed = sum("diverged" not in r for r in rows)  # written before tries started from saved states
+        if replayed:
+            lines.append(f"\n{label}: {replayed} of {len(rows)} searches replayed every try from the spec (the "
+                         "oracles before saved states; the same search, exact and slower).")
     diverged = [r for r in grasp + push if r.get("diverged")]
     lines.append(f"\nPlans that cleared the table in a search's restored world but not replayed from the spec "
                  f"(counted as not cleared): {len(diverged)}.")
