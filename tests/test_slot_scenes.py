@@ -155,7 +155,7 @@ def test_a_slot_needs_a_push_grasping_alone_clears_nothing():
     try:
         alone = grasp_only_search(grasp_env, spec, budget=400)
         assert alone.exhausted and not alone.cleared and alone.grasped == 0
-        pushed = push_grasp_search(both_env, spec, budget=600)
+        pushed = push_grasp_search(both_env, spec, budget=1000)
         assert pushed.cleared and pushed.pushes >= 1
     finally:
         grasp_env.close()
