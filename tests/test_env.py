@@ -309,3 +309,39 @@ def test_a_saved_state_comes_back_until_an_object_leaves_the_table(tmp_path):
         env.discard_state(state)  # freeing twice is harmless
     finally:
         env.close()
+
+
+def test_each_episode_says_which_scene_of_a_blend_it_drew(tmp_path):
+    from sb3_pushgrasp.experiments.train import make_env
+
+    kwargs = {**TINY, "scenario": "random:1,slot:1", "max_steps": 1}  # an episode per action
+    env = make_env("PushGraspGain-v0", kwargs, log_dir=str(tmp_path), seed=3)
+    drawn = []
+    try:
+        for _ in range(6):
+            _, info = env.reset()
+            after = env.step(env.action_space.sample())[4]
+            assert after["scene"] == info["scene"] in ("random", "slot")
+            drawn.append(info["scene"])
+    finally:
+        env.close()
+    assert set(drawn) == {"random", "slot"}
+    lines = (tmp_path / "monitor.csv").read_text().splitlines()
+    assert lines[1].split(",")[-3:] == ["objects_grasped", "num_objects", "scene"]
+    assert [line.split(",")[-1] for line in lines[2:]] == drawn
+
+
+def test_a_resumed_run_begun_before_the_scene_column_keeps_its_monitor_columns(tmp_path):
+    from sb3_pushgrasp.experiments.train import make_env
+
+    old = '#{"t_start": 1.0, "env_id": "PushGraspGain-v0"}\nr,l,t,objects_grasped,num_objects\n-1.0,1,0.5,0,3\n'
+    (tmp_path / "monitor.csv").write_text(old)
+    env = make_env("PushGraspGain-v0", {**TINY, "max_steps": 1}, log_dir=str(tmp_path), seed=0, append_monitor=True)
+    try:
+        env.reset()
+        env.step(env.action_space.sample())
+    finally:
+        env.close()
+    rows = [line.split(",") for line in (tmp_path / "monitor.csv").read_text().splitlines()[1:]]
+    assert rows[0] == ["r", "l", "t", "objects_grasped", "num_objects"] and len(rows) == 3
+    assert all(len(row) == 5 for row in rows)

@@ -134,6 +134,7 @@ class PushGraspEnv(gym.Env):
         self._heightmap: Heightmap | None = None
         self._episode_limit = 0
         self._placed = self._grasped = self._out = self._steps = self._no_change = 0
+        self._scene = ""
         self._closed = False
         self._episode_start_state: dict[str, Any] | None = None
 
@@ -149,6 +150,7 @@ class PushGraspEnv(gym.Env):
         elif not isinstance(spec, SceneSpec):
             raise ValueError(f"options['scene'] must be a SceneSpec, got {type(spec).__name__}")
         self._placed = len(self._place(spec, given))
+        self._scene = spec.scenario
         self._grasped = 0
         self._out = 0
         self._steps = 0
@@ -297,6 +299,7 @@ class PushGraspEnv(gym.Env):
             "objects_remaining": len(self.world.object_names),
             "objects_grasped": self._grasped,
             "objects_out": self._out,
+            "scene": self._scene,
         }
 
     def _observation(self) -> dict[str, np.ndarray]:

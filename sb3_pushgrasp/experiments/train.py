@@ -82,7 +82,21 @@ def make_env(env_id: str, env_kwargs: dict[str, Any], log_dir: str | None = None
         env.action_space.seed(seed)
     monitor_file = None if log_dir is None else os.path.join(log_dir, "monitor.csv")
     return Monitor(env, monitor_file, override_existing=not append_monitor,
-                   info_keywords=("objects_grasped", "num_objects"))
+                   info_keywords=_monitor_keywords(monitor_file if append_monitor else None))
+
+
+MONITOR_KEYWORDS = ("objects_grasped", "num_objects", "scene")  # info keys monitor.csv records per episode
+
+
+def _monitor_keywords(appended: str | None) -> tuple[str, ...]:
+    """:data:`MONITOR_KEYWORDS`, or the columns of the ``monitor.csv`` a resumed run appends to
+    (one begun before the ``scene`` column keeps its columns, so its rows stay aligned)."""
+    if appended is None or not os.path.exists(appended):
+        return MONITOR_KEYWORDS
+    with open(appended, encoding="utf-8") as handle:
+        handle.readline()  # Monitor's JSON comment
+        header = handle.readline().strip().split(",")
+    return tuple(key for key in MONITOR_KEYWORDS if key in header) if header != [""] else MONITOR_KEYWORDS
 
 
 def _check_log_dir(log_dir: str) -> None:
