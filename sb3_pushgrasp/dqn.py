@@ -15,17 +15,15 @@ from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer, sample_newest_first
 from sb3_pushgrasp.exploration import explore_at_objects, heightmap_resolution
-from sb3_pushgrasp.failure_memory import predict_with_memory
+from sb3_pushgrasp.failure_memory import TrainingMemory, predict_with_memory
 from sb3_pushgrasp.files import SafeModelFiles
+from sb3_pushgrasp.learner_options import EXPLORATIONS, LOSSES, check_learner_options
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 from sb3_pushgrasp.surprise import surprising_slot
 from sb3_pushgrasp.vec_env import BeforeStepWait
 
 __all__ = ["EXPLORATIONS", "LOSSES", "PushGraspDQN"]
-
-EXPLORATIONS = ("primitive", "uniform", "object", "beside")
-LOSSES = ("huber", "mse")
 
 
 class PushGraspDQN(SafeModelFiles, DQN):
@@ -49,6 +47,9 @@ class PushGraspDQN(SafeModelFiles, DQN):
         (:mod:`sb3_pushgrasp.surprise`); needs ``train_on_newest`` and a ``CompactReplayBuffer``.
     :param grasp_first: for this many first steps every action is a grasp, greedy or exploring
         (Xu et al. 2021 train grasping first, then pushing against it); 0 (default): off.
+    :param training_memory: None (default): greedy training actions are the plain argmax. N: they go
+        through the failure memory the evaluation acts with (``failure_memory.TrainingMemory``),
+        after N grasps refused by an unchanged scene the best untried push (0: no such rule).
     :param overlap_env_step: while the env steps in another process, draw the next batch (the same
         random numbers) and compute the target values of its stored rows on ``max(1, threads - 1)``
         threads; nothing learned changes. One env, one gradient step per step, no double Q, no
@@ -86,23 +87,14 @@ class PushGraspDQN(SafeModelFiles, DQN):
         overlap_env_step: bool | str = "auto",
         grasp_first: int = 0,
         surprise_replay: bool = False,
+        training_memory: int | None = None,
         **kwargs: Any,
     ) -> None:
-        if exploration not in EXPLORATIONS:
-            raise ValueError(f"unknown exploration {exploration!r}; allowed: {', '.join(EXPLORATIONS)}")
-        if loss not in LOSSES:
-            raise ValueError(f"unknown loss {loss!r}; allowed: {', '.join(LOSSES)}")
-        if isinstance(grasp_first, bool) or not isinstance(grasp_first, int) or grasp_first < 0:
-            raise ValueError(f"grasp_first must be a number of steps >= 0, got {grasp_first!r}")
-        if grasp_first and exploration == "uniform":
-            raise ValueError("grasp_first needs exploration 'object' or 'primitive' (a uniform draw ignores primitives)")
-        self.grasp_first = grasp_first
-        if surprise_replay and not train_on_newest:
-            raise ValueError("surprise_replay replays against the newest transition: it needs train_on_newest=True")
-        self.surprise_replay = surprise_replay
+        check_learner_options(exploration, loss, grasp_first, surprise_replay, train_on_newest, overlap_env_step,
+                              training_memory)
+        self.grasp_first, self.surprise_replay = grasp_first, surprise_replay
+        self.training_memory, self._memory = training_memory, cast(TrainingMemory | None, None)
         self._batch_slots: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
-        if not isinstance(overlap_env_step, bool) and overlap_env_step != "auto":
-            raise ValueError(f"overlap_env_step must be 'auto', True or False, got {overlap_env_step!r}")
         self.overlap_env_step = overlap_env_step
         self._drawn_batch: tuple[int, np.ndarray, np.ndarray] | None = None  # (for step, slots, envs)
         self._prefetched: set[int] = set()  # frames whose cached value the next train step first uses
@@ -341,21 +333,25 @@ class PushGraspDQN(SafeModelFiles, DQN):
         obs_tensor = cast(dict[str, torch.Tensor], self.policy.obs_to_tensor(observation)[0])
         batch, codec = len(explore), self.codec
         per_primitive = codec.num_rotations * codec.pixels
+        heights = np.asarray(observation["height"]).reshape(batch, codec.height, codec.width)
+        if self.training_memory is not None:
+            shape = (net.num_primitives, codec.num_rotations, codec.height, codec.width)
+            self._memory = self._memory or TrainingMemory(shape, self.training_memory, heightmap_resolution(self.env))
+            self._memory.observe(heights)
         if self.exploration in ("object", "beside"):
             actions = self._greedy(obs_tensor) if not explore.all() else np.zeros(batch, dtype=np.int64)
-            heights = np.asarray(observation["height"]).reshape(batch, codec.height, codec.width)
             beside = self.exploration == "beside"
             resolution = heightmap_resolution(self.env) if beside and explore.any() else None
             for b in np.nonzero(explore)[0]:
                 actions[b] = explore_at_objects(heights[b], codec, self._explored_primitive, beside, resolution)
-            return actions
+            return actions if self._memory is None else self._memory.acted(actions)
         with torch.no_grad():
             q = net(obs_tensor).view(batch, net.num_primitives, per_primitive).cpu().numpy()
         actions = self._best(q)
         for b in np.nonzero(explore)[0]:
             primitive = self._explored_primitive()
             actions[b] = primitive * per_primitive + int(q[b, primitive].argmax())
-        return actions
+        return actions if self._memory is None else self._memory.acted(actions)
 
     def _grasps_only(self) -> bool:
         return self.num_timesteps < self.grasp_first
@@ -365,9 +361,10 @@ class PushGraspDQN(SafeModelFiles, DQN):
         return self.q_net.num_primitives - 1 if self._grasps_only() else int(np.random.randint(self.q_net.num_primitives))
 
     def _best(self, q: np.ndarray) -> np.ndarray:
-        """Greedy flat actions from Q ``(B, P, R * S * S)``: over every primitive, or over grasps only."""
+        """Greedy flat actions from Q ``(B, P, R * S * S)``: over every primitive (through the training
+        memory where there is one), or over grasps only."""
         if not self._grasps_only():
-            return q.reshape(len(q), -1).argmax(axis=1)
+            return q.reshape(len(q), -1).argmax(axis=1) if self._memory is None else self._memory.choose(q)
         return (q.shape[1] - 1) * q.shape[2] + q[:, -1].argmax(axis=1)
 
     def _greedy(self, obs_tensor: dict[str, torch.Tensor]) -> np.ndarray:
@@ -378,10 +375,12 @@ class PushGraspDQN(SafeModelFiles, DQN):
     def predict(self, observation: np.ndarray | dict[str, np.ndarray], state: tuple[np.ndarray, ...] | None = None,
                 episode_start: np.ndarray | None = None, deterministic: bool = False,
                 ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        """Greedy with ``deterministic``, the failure memory riding in ``state`` (pass back what it returns,
-        :func:`~sb3_pushgrasp.failure_memory.predict_with_memory`); otherwise eps-greedy by the exploration rule."""
+        """Greedy with ``deterministic``, the failure memory (and the push rule of ``training_memory``) riding in
+        ``state`` (pass back what it returns, :func:`~sb3_pushgrasp.failure_memory.predict_with_memory`); else
+        eps-greedy by the exploration rule."""
         if deterministic:
-            return predict_with_memory(self.policy, observation, state, episode_start, heightmap_resolution(self.env))
+            return predict_with_memory(self.policy, observation, state, episode_start, heightmap_resolution(self.env),
+                                       self.training_memory or None)  # the push rule it trained with, if any
         if self.exploration == "uniform":
             return super().predict(observation, state, episode_start, deterministic)
         assert isinstance(observation, dict)

@@ -30,7 +30,8 @@ import numpy as np
 from sb3_pushgrasp.vision.change import change_threshold_pixels, changed_pixels
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS
 
-__all__ = ["NEIGHBOUR_RADIUS", "NEIGHBOUR_ROTATIONS", "FailureMemory", "MemoryState", "predict_with_memory"]
+__all__ = ["NEIGHBOUR_RADIUS", "NEIGHBOUR_ROTATIONS", "FailureMemory", "MemoryState", "TrainingMemory",
+           "predict_with_memory"]
 
 NEIGHBOUR_ROTATIONS = 1  # rotation steps either side of a tried action that are masked with it
 NEIGHBOUR_RADIUS = 0.02  # metres: pixels this close to a tried action's pixel are masked with it
@@ -163,15 +164,55 @@ class FailureMemory:
 
 def predict_with_memory(policy: Any, observation: dict[str, np.ndarray], state: MemoryState | None,
                         episode_start: np.ndarray | None, resolution: float | None = None,
-                        ) -> tuple[np.ndarray, MemoryState]:
+                        push_after: int | None = None) -> tuple[np.ndarray, MemoryState]:
     """SB3's deterministic ``predict`` for a policy with ``q_maps`` (``PushGraspPolicy``), the failure
     memory riding in ``state``: ``(actions, state)``, one action per env (a scalar array for one
     observation without a batch axis). ``state`` None: nothing tried yet (then the action is the
-    plain argmax); pass back what it returned, with ``episode_start`` where an episode began."""
+    plain argmax); pass back what it returned, with ``episode_start`` where an episode began.
+    ``push_after``: :class:`FailureMemory`'s (a model trained with ``training_memory`` passes its own)."""
     vectorized = policy.is_vectorized_observation(observation)
     batch = observation if vectorized else {key: np.asarray(value)[None] for key, value in observation.items()}
     q = policy.q_maps(batch)
-    memory = FailureMemory(q.shape[1:], resolution)
+    memory = FailureMemory(q.shape[1:], resolution, push_after)
     state = memory.initial_state(len(q)) if state is None else state
     actions, state = memory.choose_batch(q, batch["height"], state, episode_start)
     return (actions if vectorized else actions[0]), state
+
+
+class TrainingMemory:
+    """The failure memory in a training loop (``PushGraspDQN(training_memory=N)``): each step it
+    observes the new height maps (:meth:`observe`: masking the last action where the scene did not change),
+    the greedy rows choose through it (:meth:`choose`), and it remembers whichever action acted,
+    greedy or exploring (:meth:`acted`). A new episode's scene counts as changed, so its masks start empty.
+
+    :param shape: the Q maps' ``(P, R, S, S)``.
+    :param push_after: :class:`FailureMemory`'s; None (or 0): none.
+    :param resolution: metres per heightmap pixel (None: the default workspace's).
+    """
+
+    def __init__(self, shape: tuple[int, ...], push_after: int | None, resolution: float | None = None) -> None:
+        self.memory = FailureMemory(shape, resolution, push_after or None)
+        self.state: MemoryState = self.memory.initial_state(1)
+
+    def observe(self, height: np.ndarray) -> None:
+        """The height maps ``(B, S, S)`` (or ``(B, 1, S, S)``, metres) the next actions are chosen on."""
+        height = np.asarray(height, dtype=np.float32).reshape(-1, *self.memory.shape[2:])
+        if len(self.state[0]) != len(height):
+            self.state = self.memory.initial_state(len(height))
+        masked, last_height, last_action, refused = self.state
+        for env in range(len(height)):
+            refused[env] = self.memory._observe(masked[env], last_height[env], int(last_action[env]), height[env],
+                                                int(refused[env]))
+        last_height[:] = height
+
+    def choose(self, q: np.ndarray) -> np.ndarray:
+        """Greedy actions ``(B,)`` from Q maps ``(B, P, R, S, S)``: the highest not masked."""
+        q = np.asarray(q).reshape(-1, *self.memory.shape)
+        masked, _, _, refused = self.state
+        return np.array([self.memory._best(q[env], masked[env], int(refused[env])) for env in range(len(q))],
+                        dtype=np.int64)
+
+    def acted(self, actions: np.ndarray) -> np.ndarray:
+        """Remember ``actions`` ``(B,)`` as taken on the height maps last observed; returns them."""
+        self.state[2][:] = np.asarray(actions, dtype=np.int64).reshape(-1)
+        return actions

@@ -157,3 +157,55 @@ def test_push_after_refused_grasps_takes_the_best_untried_push_until_the_scene_c
     assert all(np.unravel_index(plain.choose(q, height), SHAPE)[0] == 1 for _ in range(4))
     with pytest.raises(ValueError, match=r"push_after must be None or >= 1 with push and grasp maps"):
         FailureMemory((1, 4, 32, 32), RESOLUTION, push_after=2)
+
+
+def test_the_training_memory_masks_what_changed_nothing_pushes_after_refusals_and_remembers_explored_actions():
+    from sb3_pushgrasp.failure_memory import TrainingMemory
+
+    memory = TrainingMemory(SHAPE, push_after=2, resolution=RESOLUTION)
+    q = np.random.default_rng(1).uniform(0.0, 0.5, SHAPE)[None]
+    q[0, 1] += 1.0  # every grasp above every push
+    q[0, 0, 3, 5, 7] = 0.9  # the best push
+    height = np.zeros((1, 32, 32))
+    memory.observe(height)
+    first = memory.acted(memory.choose(q))
+    memory.observe(height)  # nothing changed: the grasp is masked, another is chosen
+    second = memory.acted(memory.choose(q))
+    assert np.unravel_index(int(first[0]), SHAPE)[0] == np.unravel_index(int(second[0]), SHAPE)[0] == 1
+    assert second[0] != first[0]
+    memory.observe(height)  # two grasps refused: the best push
+    assert memory.choose(q)[0] == np.ravel_multi_index((0, 3, 5, 7), SHAPE)
+    explored = np.array([np.ravel_multi_index((1, 2, 20, 20), SHAPE)])
+    memory.acted(explored)  # an exploring action acted instead; it is the one masked next
+    memory.observe(height)
+    assert memory.state[0][0][1, 2, 20, 20] and not memory.state[0][0][1, 0, 20, 20]
+    changed = height.copy()
+    changed.reshape(-1)[:change_threshold_pixels(32) + 1] = 0.05
+    memory.observe(changed)  # a new scene (or episode): nothing masked, grasps first again
+    assert not memory.state[0].any() and np.unravel_index(int(memory.choose(q)[0]), SHAPE)[0] == 1
+
+
+def test_a_dqn_with_the_training_memory_does_not_repeat_a_greedy_action_in_an_unchanged_scene(tmp_path):
+    import sb3_pushgrasp  # noqa: F401  (registers the ids)
+    from sb3_pushgrasp import PushGraspDQN
+
+    env = gym.make("PushGraspGain-v0", heightmap_size=32, num_rotations=4, camera_image_size=(160, 120), num_objects=3)
+    kwargs = dict(seed=0, policy_kwargs=dict(num_rotations=4, backbone="small"), exploration="beside")
+    obs, _ = env.reset(seed=3)
+    plain = PushGraspDQN("PushGraspPolicy", env, **kwargs)
+    plain.exploration_rate = 0.0
+    assert plain.predict(obs)[0] == plain.predict(obs)[0]  # SB3's greedy step: the same action again
+    model = PushGraspDQN("PushGraspPolicy", env, training_memory=2, **kwargs)
+    model.exploration_rate = 0.0
+    taken = [int(model.predict(obs)[0]) for _ in range(3)]
+    assert len(set(taken)) == 3
+    model.save(tmp_path / "model.zip")
+    loaded = PushGraspDQN.load(tmp_path / "model.zip", env=env)
+    assert loaded.training_memory == 2 and (loaded._memory.state[0] == model._memory.state[0]).all()
+    assert GreedyActor(loaded, env).memory.push_after == 2  # deployed with the push rule it trained with
+    assert GreedyActor(plain, env).memory.push_after is None
+    with pytest.raises(ValueError, match="training_memory must be None or a number of refused grasps"):
+        PushGraspDQN("PushGraspPolicy", env, training_memory=-1, **kwargs)
+    with pytest.raises(ValueError, match="training_memory needs exploration"):
+        PushGraspDQN("PushGraspPolicy", env, training_memory=2, **{**kwargs, "exploration": "uniform"})
+    env.close()

@@ -16,7 +16,7 @@ MAX_LINES = 400
 # Units of the package, lowest first: a module may import its own unit's modules (acyclically) and
 # those of lower layers only. docs/design.md §2 draws the same picture.
 LAYERS: dict[str, int] = {
-    "_lazy": 0, "actions": 0, "allocator": 0, "files": 0, "info": 0, "profiles": 0, "vision": 0,
+    "_lazy": 0, "actions": 0, "allocator": 0, "files": 0, "info": 0, "learner_options": 0, "profiles": 0, "vision": 0,
     "vec_env": 1,
     "sim": 1, "buffers": 1, "callbacks": 1, "policies": 1, "exploration": 1, "failure_memory": 1, "surprise": 1,
     "envs": 2, "dqn": 2,

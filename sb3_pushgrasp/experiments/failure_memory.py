@@ -25,12 +25,14 @@ class GreedyActor:
     :param model: an SB3 model whose policy has ``q_maps`` (``PushGraspPolicy``).
     :param env: the :class:`~sb3_pushgrasp.envs.PushGraspEnv` it acts in, wrapped or not: its
         heightmap grid sizes the neighbourhood.
-    :param push_after: the memory's ``push_after`` (None, the protocol: off).
+    :param push_after: the memory's ``push_after``; None (the protocol): the push rule the model
+        trained with (``PushGraspDQN(training_memory=N)``), else off.
     """
 
     def __init__(self, model: Any, env: Any, memory: bool = True, push_after: int | None = None) -> None:
         self.model = model
         self.memory: FailureMemory | None = None
+        push_after = push_after if push_after is not None else getattr(model, "training_memory", None) or None
         if memory:
             grid, net = env.unwrapped.world.grid, model.policy.q_net
             self.memory = FailureMemory((net.num_primitives, net.num_rotations, grid.size, grid.size), grid.resolution,

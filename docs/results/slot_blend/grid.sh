@@ -1,31 +1,38 @@
 #!/bin/bash
-# Issue 46, item 2: the project's method (PushGraspGain-v0) and grasp only trained on the blend with
-# slots (slot_blend.yml beside this script), seeds 0-2, each evaluated on the slot family, random,
-# covering, gathering and the challenging suite (24 episodes a family). Runs go to
-# runs/slot_blend/<env id>/seed_<s>; after each stage their small files are copied here
-# (sb3-pushgrasp sweep --report-only writes sweep.md). Restartable: finished runs and evaluations are
-# reused, checkpointed runs resumed. From the repository root:
-#   nohup nice -n 5 docs/results/slot_blend/grid.sh [SEED ...] > runs/slot_blend.log 2>&1 &
+# Issue 46, items 2 and 3: training with the slot family in the blend (random 2, packed 1, slot 1 in
+# 4), each run evaluated on the slot family, random, covering, gathering and the challenging suite
+# (24 episodes a family). Stages (default: base memory):
+#   base     PushGraspGain-v0 and GraspOnly-v0 with slot_blend.yml, into runs/slot_blend
+#   memory   PushGraspGain-v0 with memory.yml (training_memory 2), into runs/slot_blend_memory
+# SEEDS (default 0 1 2) picks the seeds. After each sweep the runs' small files are copied here
+# (<env id>/seed_<s>, memory/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
+# evaluations are reused, checkpointed runs resumed. From the repository root:
+#   SEEDS="0" nohup nice -n 5 docs/results/slot_blend/grid.sh memory > runs/slot_blend.log 2>&1 &
 cd "$(dirname "$0")/../../.."
 HERE=docs/results/slot_blend
-RUNS=runs/slot_blend
-COMMON="--profile fast --config $HERE/slot_blend.yml --episodes 24 --scenarios slot random covering gathering challenging --num-cpus 2 --cpus-per-run 1 --log-dir $RUNS --progress-seconds 300"
-METHODS="PushGraspGain-v0 GraspOnly-v0"
-collect() {  # the small files of every finished or running run, next to this script
-    for run in "$RUNS"/*/seed_*; do
+SCENES="--episodes 24 --scenarios slot random covering gathering challenging --progress-seconds 300"
+collect() {  # RUNS DEST: the small files of every run under RUNS, into DEST
+    for run in "$1"/*/seed_*; do
         [ -d "$run" ] || continue
-        dest="$HERE/${run#"$RUNS"/}"
+        dest="$2/${run#"$1"/}"
         mkdir -p "$dest"
         cp -f "$run"/*.csv "$run"/*.json "$dest"/ 2>/dev/null
-        cp -rf "$run"/eval* "$dest"/ 2>/dev/null
     done
+    cp -f "$1"/sweep.md "$1"/sweep.json "$2"/ 2>/dev/null
 }
-for seed in "${@:-0 1 2}"; do
-    for s in $seed; do
-        .venv/bin/sb3-pushgrasp sweep $COMMON --methods $METHODS --seeds "$s"
-        collect
+stage() {  # STAGE SEED: one sweep
+    case "$1" in
+        base) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/slot_blend.yml $SCENES --num-cpus 2 \
+                  --cpus-per-run 1 --log-dir runs/slot_blend --methods PushGraspGain-v0 GraspOnly-v0 --seeds "$2" &&
+              collect runs/slot_blend $HERE ;;
+        memory) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/memory.yml $SCENES --num-cpus 2 \
+                  --cpus-per-run 2 --log-dir runs/slot_blend_memory --methods PushGraspGain-v0 --seeds "$2" &&
+                collect runs/slot_blend_memory $HERE/memory ;;
+        *) echo "unknown stage $1 (allowed: base, memory)"; exit 2 ;;
+    esac
+}
+for seed in ${SEEDS:-0 1 2}; do
+    for name in "${@:-base memory}"; do
+        for s in $name; do stage "$s" "$seed"; done
     done
 done
-.venv/bin/sb3-pushgrasp sweep $COMMON --methods $METHODS --seeds 0 1 2 --report-only
-cp -f "$RUNS"/sweep.md "$RUNS"/sweep.json "$HERE"/ 2>/dev/null
-collect
