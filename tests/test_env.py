@@ -307,6 +307,10 @@ def test_a_saved_state_comes_back_until_an_object_leaves_the_table(tmp_path):
             env.restore_state(state)  # PyBullet cannot bring the grasped body back
         env.discard_state(state)
         env.discard_state(state)  # freeing twice is harmless
+        state = env.save_state()
+        env.world.add_object("extra", "cube", 0.6, 0.1)
+        with pytest.raises(ValueError, match="entered or left"):
+            env.restore_state(state)  # nor a body that came since
     finally:
         env.close()
 

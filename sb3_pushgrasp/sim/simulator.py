@@ -64,7 +64,7 @@ class SettleResult:
 @dataclass(frozen=True)
 class SavedState:
     """A world state kept by :meth:`Simulator.save_state`: PyBullet's state id and the world's
-    generation of bodies when it was taken (restorable only in the same generation)."""
+    generation of bodies when it was taken (restorable only in the same generation: the same bodies)."""
 
     state_id: int
     generation: int
@@ -101,7 +101,7 @@ class Simulator:
         self._watcher: Callable[[], None] | None = None
         self._watch_every = self._watched_steps = 1
         self._before_step: list[Callable[[], None]] = []
-        self._generation = 0  # changes whenever bodies leave the world: saved states then no longer fit it
+        self._generation = 0  # changes whenever a body enters or leaves the world: saved states then no longer fit it
         self._saved: set[int] = set()
         self._configure()
 
@@ -130,17 +130,18 @@ class Simulator:
     # -- saved states -----------------------------------------------------------------------------
     def save_state(self) -> SavedState:
         """PyBullet's in-memory copy of the world now (every body's pose and velocity, the contacts),
-        restorable until a body leaves the world (:meth:`remove_body`, :meth:`reset`)."""
+        restorable until a body enters or leaves the world (:meth:`add_body`, :meth:`add_visual_quad`,
+        :meth:`remove_body`, :meth:`reset`)."""
         state_id = self.client.saveState()
         self._saved.add(state_id)
         return SavedState(state_id, self._generation)
 
     def restore_state(self, saved: SavedState) -> None:
-        """Put the world back as :meth:`save_state` found it; ``ValueError`` where bodies have left
-        since (PyBullet can restore only the same bodies) or the state was discarded."""
+        """Put the world back as :meth:`save_state` found it; ``ValueError`` where bodies have entered
+        or left since (PyBullet can restore only the same bodies) or the state was discarded."""
         if saved.generation != self._generation or saved.state_id not in self._saved:
-            raise ValueError(f"saved state {saved.state_id} no longer fits this world: bodies have left it since, "
-                             "or it was discarded; replay the episode instead")
+            raise ValueError(f"saved state {saved.state_id} no longer fits this world: bodies have entered or left "
+                             "it since, or it was discarded; replay the episode instead")
         self.client.restoreState(stateId=saved.state_id)
 
     def discard_state(self, saved: SavedState) -> None:
@@ -163,6 +164,7 @@ class Simulator:
         if name in self._bodies:
             raise ValueError(f"a body named {name!r} already exists in this simulator")
         self._bodies[name] = body_id
+        self._generation += 1
         if is_object:
             self._objects.add(name)
 
@@ -254,6 +256,7 @@ class Simulator:
         client = self.client
         visual = client.createVisualShape(client.GEOM_MESH, vertices=[list(c) for c in corners], indices=[0, 1, 2, 0, 2, 3],
                                           normals=[[0.0, 0.0, 1.0]] * 4, rgbaColor=list(rgba))
+        self._generation += 1
         return client.createMultiBody(0, -1, visual)
 
     def set_color(self, body: int, rgba: Sequence[float]) -> None:
