@@ -125,13 +125,22 @@ class FailureMemory:
         q = np.asarray(q).reshape(envs, *self.shape)
         height = np.asarray(height, dtype=np.float32).reshape(envs, *self.shape[2:])
         starts = np.zeros(envs, dtype=bool) if episode_start is None else np.asarray(episode_start, bool).reshape(envs)
-        actions = np.empty(envs, dtype=np.int64)
-        for env in range(envs):
-            if starts[env]:
-                masked[env], last_action[env], refused[env] = False, -1, 0
-            refused[env] = self._observe(masked[env], last_height[env], int(last_action[env]), height[env], refused[env])
-            actions[env] = self._best(q[env], masked[env], int(refused[env]))
+        for env in np.nonzero(starts)[0]:
+            masked[env], last_action[env], refused[env] = False, -1, 0
+        self._observe_all((masked, last_height, last_action, refused), height)
+        actions = self._best_all(q, masked, refused)
         return actions, (masked, height.copy(), actions.copy(), refused)
+
+    def _observe_all(self, state: MemoryState, height: np.ndarray) -> None:
+        """:meth:`_observe` for every env of ``state`` (changed in place) against ``height`` ``(B, S, S)``."""
+        masked, last_height, last_action, refused = state
+        for env in range(len(height)):
+            refused[env] = self._observe(masked[env], last_height[env], int(last_action[env]), height[env],
+                                         int(refused[env]))
+
+    def _best_all(self, q: np.ndarray, masked: np.ndarray, refused: np.ndarray) -> np.ndarray:
+        """:meth:`_best` for every env: ``(B,)`` flat actions from ``q`` ``(B, P, R, S, S)``."""
+        return np.array([self._best(q[env], masked[env], int(refused[env])) for env in range(len(q))], dtype=np.int64)
 
     def _best(self, q: np.ndarray, masked: np.ndarray, refused: int) -> int:
         """The highest Q not masked (of all where all are), over pushes only once ``push_after`` grasps were refused."""
@@ -199,18 +208,12 @@ class TrainingMemory:
         height = np.asarray(height, dtype=np.float32).reshape(-1, *self.memory.shape[2:])
         if len(self.state[0]) != len(height):
             self.state = self.memory.initial_state(len(height))
-        masked, last_height, last_action, refused = self.state
-        for env in range(len(height)):
-            refused[env] = self.memory._observe(masked[env], last_height[env], int(last_action[env]), height[env],
-                                                int(refused[env]))
-        last_height[:] = height
+        self.memory._observe_all(self.state, height)
+        self.state[1][:] = height
 
     def choose(self, q: np.ndarray) -> np.ndarray:
         """Greedy actions ``(B,)`` from Q maps ``(B, P, R, S, S)``: the highest not masked."""
-        q = np.asarray(q).reshape(-1, *self.memory.shape)
-        masked, _, _, refused = self.state
-        return np.array([self.memory._best(q[env], masked[env], int(refused[env])) for env in range(len(q))],
-                        dtype=np.int64)
+        return self.memory._best_all(np.asarray(q).reshape(-1, *self.memory.shape), self.state[0], self.state[3])
 
     def acted(self, actions: np.ndarray) -> np.ndarray:
         """Remember ``actions`` ``(B,)`` as taken on the height maps last observed; returns them."""
