@@ -166,8 +166,8 @@ def table(folder: str) -> None:
             lines.append(f"\n{label}: {replayed} of {len(rows)} searches replayed every try from the spec (the "
                          "oracles before saved states; the same search, exact and slower).")
     diverged = [r for r in grasp + push if r.get("diverged")]
-    lines.append(f"\nPlans that cleared the table in a search's restored world but not replayed from the spec "
-                 f"(counted as not cleared): {len(diverged)}.")
+    lines.append(f"\nPlans whose search (on replayed states) cleared the table but which, replayed once more from "
+                 f"the spec, did not (counted as not cleared): {len(diverged)}.")
     short = [r for r in push if not r["cleared"]]
     if short:
         left = ", ".join(f"{r['file']} (repeat {r['repeat']}): {r['objects'] - r['grasped']} left"

@@ -56,8 +56,9 @@ class OracleEpisode:
     :param simulated: actions the search played (its cost).
     :param exhausted: the search ended before its budget ran out (False: it ran out, so a table it
         did not clear is not shown unclearable).
-    :param diverged: the plan cleared the table in the search's restored world but not replayed from
-        the spec (``cleared`` and ``grasped`` are the replay's).
+    :param diverged: the search's replayed states cleared the table but the plan, replayed once more
+        from the spec, did not: the physics was not deterministic (``cleared`` and ``grasped`` are
+        that last replay's).
     """
 
     cleared: bool = False
