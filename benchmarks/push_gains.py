@@ -2,7 +2,10 @@
 
 - ``on objects``: a random rotation at a random occupied pixel (the ``object`` exploration's push);
 - ``beside objects``: the ``beside`` exploration's push (``exploration.push_beside``): a table pixel
-  1.6-3.2 cm from the nearest object, pushing towards it.
+  1.6-3.2 cm from the nearest object, pushing towards it;
+- ``shear``: the ``shear`` exploration's push (``exploration.push_shear``, Danielczuk et al. 2018's
+  boundary shear): an object touching another pushed along their boundary from beyond its edge, or
+  the ``beside`` push where no object touches another.
 
 ``python benchmarks/push_gains.py [--scenario gathering] [--episodes 4] [--pushes 8]``, fast profile
 (112 x 112, 16 rotations), ``PushGraspGain-v0``: per way, the pushes that gained (and were paid a
@@ -17,11 +20,11 @@ import collections
 import gymnasium as gym
 import numpy as np
 import sb3_pushgrasp  # noqa: F401  (the env ids)
-from sb3_pushgrasp.exploration import push_beside
+from sb3_pushgrasp.exploration import push_beside, push_shear
 from sb3_pushgrasp.vision.heightmap import OCCUPIED_HEIGHT
 
 
-def on_objects(height: np.ndarray, rng: np.random.Generator) -> tuple[int, int, int] | None:
+def on_objects(height: np.ndarray, color: np.ndarray, rng: np.random.Generator) -> tuple[int, int, int] | None:
     occupied = np.argwhere(height > OCCUPIED_HEIGHT)
     if not len(occupied):
         return None
@@ -29,12 +32,21 @@ def on_objects(height: np.ndarray, rng: np.random.Generator) -> tuple[int, int, 
     return int(rng.integers(16)), int(row), int(col)
 
 
-def beside_objects(height: np.ndarray, rng: np.random.Generator) -> tuple[int, int, int] | None:
+def beside_objects(height: np.ndarray, color: np.ndarray, rng: np.random.Generator) -> tuple[int, int, int] | None:
     """The ``beside`` exploration's push (``exploration.push_beside``, drawn from NumPy's global
     generator, seeded in :func:`main`)."""
     push = push_beside(height, 16)
     if push is None:
         return None
+    rotation, pixel = push
+    return rotation, *divmod(pixel, height.shape[-1])
+
+
+def shear(height: np.ndarray, color: np.ndarray, rng: np.random.Generator) -> tuple[int, int, int] | None:
+    """The ``shear`` exploration's push (``exploration.push_shear``, else ``push_beside``)."""
+    push = push_shear(height, color, 16)
+    if push is None:
+        return beside_objects(height, color, rng)
     rotation, pixel = push
     return rotation, *divmod(pixel, height.shape[-1])
 
@@ -45,20 +57,24 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=4)
     parser.add_argument("--pushes", type=int, default=8, help="pushes per episode at most")
     parser.add_argument("--num-objects", type=int, default=6)
+    parser.add_argument("--ways", nargs="+", default=["on objects", "beside objects", "shear"],
+                        choices=["on objects", "beside objects", "shear"])
     args = parser.parse_args()
     env = gym.make("PushGraspGain-v0", heightmap_size=112, camera_image_size=(320, 240), num_rotations=16,
                    scenario=args.scenario, num_objects=args.num_objects)
     codec = env.unwrapped.codec
-    for name, choose in (("on objects", on_objects), ("beside objects", beside_objects)):
+    ways = {"on objects": on_objects, "beside objects": beside_objects, "shear": shear}
+    for name in args.ways:
+        choose = ways[name]
         rng, counts, gains = np.random.default_rng(1), collections.Counter(), []
         np.random.seed(1)
         for episode in range(args.episodes):
-            env.reset(seed=episode)
+            observation, _ = env.reset(seed=episode)
             for _ in range(args.pushes):
-                chosen = choose(env.unwrapped.heightmap.height, rng)
+                chosen = choose(observation["height"][0], observation["color"], rng)
                 if chosen is None:
                     break
-                _, reward, terminated, truncated, info = env.step(codec.encode("push", *chosen))
+                observation, reward, terminated, truncated, info = env.step(codec.encode("push", *chosen))
                 counts["no gain" if info["no_future_value"] else "gained"] += 1
                 counts[f"reward {reward:g}"] += 1
                 gains.append(info["graspability_gain"])

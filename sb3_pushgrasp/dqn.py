@@ -35,8 +35,9 @@ class PushGraspDQN(SafeModelFiles, DQN):
 
     :param exploration: what an eps step does (docs/design.md §8). ``"object"`` (default): a random
         primitive and rotation at a random occupied pixel; ``"beside"``: grasps so, pushes from the
-        table beside an object towards it; ``"primitive"`` (VPG's): a random primitive, then its best
-        pixel and rotation; ``"uniform"`` (SB3's). The warm-up before ``learning_starts`` explores so too.
+        table beside an object towards it; ``"shear"``: pushes along touching objects' boundary, else as
+        ``"beside"``; ``"primitive"`` (VPG's): a random primitive, then its best pixel and rotation;
+        ``"uniform"`` (SB3's). The warm-up before ``learning_starts`` explores so too.
     :param double_q: choose the next action with the online network, value it with the target one.
     :param loss: ``"huber"`` (SB3's) or ``"mse"`` (the paper's eq. 4).
     :param grasp_symmetry: also train the opposite rotation of each grasp on the same target.
@@ -331,19 +332,19 @@ class PushGraspDQN(SafeModelFiles, DQN):
         """Actions for a batch; rows where ``explore`` is True follow the exploration rule."""
         net = self.q_net
         obs_tensor = cast(dict[str, torch.Tensor], self.policy.obs_to_tensor(observation)[0])
-        batch, codec = len(explore), self.codec
-        per_primitive = codec.num_rotations * codec.pixels
+        batch, codec, per_primitive = len(explore), self.codec, self.codec.num_rotations * self.codec.pixels
         heights = np.asarray(observation["height"]).reshape(batch, codec.height, codec.width)
         if self.training_memory is not None:
             shape = (net.num_primitives, codec.num_rotations, codec.height, codec.width)
             self._memory = self._memory or TrainingMemory(shape, self.training_memory, heightmap_resolution(self.env))
             self._memory.observe(heights)
-        if self.exploration in ("object", "beside"):
+        if self.exploration in ("object", "beside", "shear"):
             actions = self._greedy(obs_tensor) if not explore.all() else np.zeros(batch, dtype=np.int64)
-            beside = self.exploration == "beside"
-            resolution = heightmap_resolution(self.env) if beside and explore.any() else None
+            resolution = heightmap_resolution(self.env) if self.exploration != "object" and explore.any() else None
+            colors = observation["color"] if self.exploration == "shear" else [None] * batch
             for b in np.nonzero(explore)[0]:
-                actions[b] = explore_at_objects(heights[b], codec, self._explored_primitive, beside, resolution)
+                actions[b] = explore_at_objects(heights[b], codec, self._explored_primitive, self.exploration,
+                                                resolution, colors[b])
             return actions if self._memory is None else self._memory.acted(actions)
         with torch.no_grad():
             q = net(obs_tensor).view(batch, net.num_primitives, per_primitive).cpu().numpy()

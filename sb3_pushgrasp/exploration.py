@@ -6,6 +6,9 @@ empty table). ``"beside"``: grasps as ``"object"``; a push starts on the table b
 pixel starts on top of the object and mostly passes over it: in ``benchmarks/push_gains.py``
 (2026-12-18, the hand with the finger speed cap) such pushes gained graspability 2 times in 32
 (random scenes) and 5 in 32 (gathering), pushes beside objects 9 in 32 and 10 in 32.
+``"shear"``: grasps as ``"object"``; a push is Danielczuk et al. 2018's boundary shear where an
+object touches another (:func:`push_shear`), else the ``"beside"`` push. On slot scenes a bar could
+be grasped after 11 of 32 such pushes, after 2 of 32 ``"beside"`` pushes (``benchmarks/push_access.py``).
 """
 
 from __future__ import annotations
@@ -19,10 +22,12 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_pushgrasp.actions import ActionCodec
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, HeightmapGrid
+from sb3_pushgrasp.vision.segments import label_segments
 
-__all__ = ["BESIDE", "explore_at_objects", "heightmap_resolution", "push_beside"]
+__all__ = ["BESIDE", "TOUCHING", "explore_at_objects", "heightmap_resolution", "push_beside", "push_shear"]
 
 BESIDE = (0.016, 0.032)  # metres from the nearest object where a "beside" push starts
+TOUCHING = 0.01  # metres between two segments that a "shear" push separates, at most
 
 
 def push_beside(height: np.ndarray, num_rotations: int, resolution: float | None = None) -> tuple[int, int] | None:
@@ -41,8 +46,40 @@ def push_beside(height: np.ndarray, num_rotations: int, resolution: float | None
     row, col = ring[np.random.randint(len(ring))]
     objects = np.argwhere(occupied)
     d_row, d_col = objects[np.argmin(((objects - [row, col]) ** 2).sum(axis=1))] - [row, col]
-    rotation = round((math.atan2(d_row, d_col) % (2 * math.pi)) / (2 * math.pi / num_rotations)) % num_rotations
-    return int(rotation), int(row) * size + int(col)
+    return _rotation_of(d_row, d_col, num_rotations), int(row) * size + int(col)
+
+
+def _rotation_of(d_row: float, d_col: float, num_rotations: int) -> int:
+    """The rotation index nearest the direction ``(d_row, d_col)`` (rows along +y, columns along +x)."""
+    return round((math.atan2(d_row, d_col) % (2 * math.pi)) / (2 * math.pi / num_rotations)) % num_rotations
+
+
+def push_shear(height: np.ndarray, color: np.ndarray, num_rotations: int,
+               resolution: float | None = None) -> tuple[int, int] | None:
+    """``(rotation, flat pixel)`` of a boundary-shear push (Danielczuk et al. 2018): a random object
+    segment (:func:`~sb3_pushgrasp.vision.segments.label_segments`) touching another is pushed along
+    their boundary (across the line between their centroids, either way), from a table pixel
+    ``BESIDE`` its trailing edge; None where no segment touches another or that pixel is off the
+    table. ``height`` ``(S, S)`` metres, ``color`` ``(3, S, S)`` uint8, ``resolution`` metres a pixel."""
+    size = height.shape[-1]
+    resolution = resolution or HeightmapGrid(DEFAULT_BOUNDS, size).resolution
+    labels = label_segments(height, color, resolution)
+    if labels.max() < 2:
+        return None
+    pushed = labels == np.random.randint(1, labels.max() + 1)
+    others = np.argwhere((labels > 0) & ~pushed)
+    distance = distance_transform_edt(~pushed)[others[:, 0], others[:, 1]] * resolution
+    if distance.min() > TOUCHING:
+        return None
+    pixels = np.argwhere(pushed).astype(np.float64)
+    centre = pixels.mean(axis=0)
+    across = np.argwhere(labels == labels[tuple(others[np.argmin(distance)])]).mean(axis=0) - centre
+    along = np.array([-across[1], across[0]]) * np.random.choice((-1.0, 1.0)) / max(np.linalg.norm(across), 1e-9)
+    back = ((pixels - centre) @ along).min() - np.random.uniform(*BESIDE) / resolution
+    row, col = np.rint(centre + back * along).astype(int)
+    if not (0 <= row < size and 0 <= col < size) or height[row, col] > OCCUPIED_HEIGHT:
+        return None
+    return _rotation_of(along[0], along[1], num_rotations), int(row) * size + int(col)
 
 
 def heightmap_resolution(env: VecEnv | None) -> float | None:
@@ -54,17 +91,24 @@ def heightmap_resolution(env: VecEnv | None) -> float | None:
 
 
 def explore_at_objects(height: np.ndarray, codec: ActionCodec, draw_primitive: Callable[[], int],
-                       beside: bool = False, resolution: float | None = None) -> int:
-    """One exploring flat action for a height map ``(S, S)`` (the ``"object"`` rule, or ``"beside"``
-    with ``resolution`` metres per pixel, as :func:`push_beside`)."""
+                       rule: str = "object", resolution: float | None = None, color: np.ndarray | None = None) -> int:
+    """One exploring flat action for a height map ``(S, S)`` by ``rule``: ``"object"``, ``"beside"``
+    (:func:`push_beside`, ``resolution`` metres a pixel) or ``"shear"`` (:func:`push_shear` with the
+    ``color`` ``(3, S, S)``, else :func:`push_beside`)."""
     flat = height.reshape(-1)
-    if beside:
+    if rule in ("beside", "shear"):
         primitive = draw_primitive()
-        push = push_beside(height, codec.num_rotations, resolution) if codec.primitives[primitive] == "push" else None
+        push = None
+        if codec.primitives[primitive] == "push":
+            if rule == "shear":
+                if color is None:
+                    raise ValueError("the 'shear' exploration needs the colour heightmap")
+                push = push_shear(height, color, codec.num_rotations, resolution)
+            push = push or push_beside(height, codec.num_rotations, resolution)
         if push is not None:
             return int(codec.join(primitive, *push))
     occupied = np.nonzero(flat > OCCUPIED_HEIGHT)[0]
     pixel = np.random.choice(occupied) if len(occupied) else np.random.randint(codec.pixels)
-    if not beside:
+    if rule == "object":
         primitive = draw_primitive()  # after the pixel: the draws of the "object" rule, in its order
     return int(codec.join(primitive, np.random.randint(codec.num_rotations), pixel))

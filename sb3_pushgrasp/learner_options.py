@@ -5,7 +5,7 @@ from __future__ import annotations
 
 __all__ = ["EXPLORATIONS", "LOSSES", "check_learner_options"]
 
-EXPLORATIONS = ("primitive", "uniform", "object", "beside")
+EXPLORATIONS = ("primitive", "uniform", "object", "beside", "shear")
 LOSSES = ("huber", "mse")
 
 
@@ -31,5 +31,5 @@ def check_learner_options(exploration: str, loss: str, grasp_first: int, surpris
     if training_memory is not None and not _is_count(training_memory):
         raise ValueError(f"training_memory must be None or a number of refused grasps >= 0, got {training_memory!r}")
     if training_memory is not None and exploration == "uniform":
-        raise ValueError("training_memory needs exploration 'object', 'beside' or 'primitive' (SB3's uniform draw "
+        raise ValueError("training_memory needs exploration 'object', 'beside', 'shear' or 'primitive' (SB3's uniform draw "
                          "acts without it)")

@@ -184,3 +184,72 @@ def test_beside_exploration_measures_its_ring_with_the_envs_own_resolution():
         distances.append(np.hypot(*(np.argwhere(occupied) - [row, col]).T).min())
     assert distances and 4 <= min(distances) and max(distances) <= 8  # the env's pixels sized the ring
     env.close()
+
+
+def painted(height: np.ndarray, *boxes: tuple[int, int, int, int, tuple[int, int, int]]) -> np.ndarray:
+    """A colour map ``(3, S, S)``: table grey, each box ``(row, col, rows, cols, rgb)`` painted."""
+    color = np.full((3, SIZE, SIZE), 120, np.uint8)
+    for row, col, rows, cols, rgb in boxes:
+        color[:, row:row + rows, col:col + cols] = np.array(rgb, np.uint8)[:, None, None]
+    return color
+
+
+def test_segments_split_touching_objects_by_colour_or_height_and_drop_specks():
+    from sb3_pushgrasp.vision.segments import label_segments
+
+    height = table((40, 40), (40, 50))  # two cubes side by side, touching
+    two_colours = painted(height, (40, 40, 10, 10, (200, 40, 40)), (40, 50, 10, 10, (40, 40, 200)))
+    labels = label_segments(height, two_colours, RESOLUTION)
+    assert labels.max() == 2 and len(np.unique(labels[40:50, 40:50])) == 1 and labels[45, 45] != labels[45, 55]
+    one_colour = painted(height, (40, 40, 10, 20, (200, 40, 40)))
+    assert label_segments(height, one_colour, RESOLUTION).max() == 1  # no seam to see
+    height[40:50, 50:60] = 0.025  # a lower neighbour of the same colour: split by height
+    assert label_segments(height, one_colour, RESOLUTION).max() == 2
+    height[80:82, 80:82] = 0.03  # 0.6 cm by 0.6 cm: a speck, not an object
+    assert label_segments(height, one_colour, RESOLUTION)[80, 80] == 0
+    with pytest.raises(ValueError, match=r"height \(S, S\) and color \(3, S, S\)"):
+        label_segments(height, one_colour[:, :10], RESOLUTION)
+
+
+def test_shear_pushes_slide_an_object_along_its_neighbour_from_beyond_its_end():
+    from sb3_pushgrasp.exploration import push_shear
+
+    height = np.zeros((SIZE, SIZE), np.float32)
+    height[30:70, 40:46] = height[30:70, 46:52] = 0.025  # two bars side by side, along the rows (y)
+    color = painted(height, (30, 40, 40, 6, (200, 40, 40)), (30, 46, 40, 6, (40, 40, 200)))
+    np.random.seed(0)
+    directions = set()
+    for _ in range(40):
+        rotation, pixel = push_shear(height, color, ROTATIONS, RESOLUTION)
+        row, col = divmod(pixel, SIZE)
+        assert height[row, col] == 0 and 40 <= col < 52  # on the table, in line with a bar
+        assert 3.5 <= min(abs(row - 30), abs(row - 69)) <= 8.5  # 1.6-3.2 cm beyond its end pixel, rounded
+        angle = 2 * math.pi * rotation / ROTATIONS
+        assert abs(math.cos(angle)) < 1e-9 and math.sin(angle) * (50 - row) > 0  # along the bars, into them
+        directions.add(rotation)
+    assert directions == {ROTATIONS // 4, 3 * ROTATIONS // 4}  # from either end
+    lone = painted(height, (30, 40, 40, 6, (200, 40, 40)))
+    height[30:70, 46:52] = 0
+    assert push_shear(height, lone, ROTATIONS, RESOLUTION) is None  # nothing touches it: no boundary
+
+
+def test_shear_exploration_reads_the_colour_map_and_falls_back_beside_a_lone_object():
+    from fake_env import BlockGraspEnv
+    from stable_baselines3.common.logger import configure
+
+    from sb3_pushgrasp import PushGraspDQN
+    from sb3_pushgrasp.exploration import explore_at_objects
+
+    env = BlockGraspEnv(32, 4, block=6)
+    model = PushGraspDQN("PushGraspPolicy", env, exploration="shear", seed=0, learning_starts=20, buffer_size=20,
+                         policy_kwargs=dict(num_rotations=4, backbone="small"))
+    model.set_logger(configure(None, []))
+    model.learn(20)
+    primitives, _, pixels = model.codec.split(model.replay_buffer.actions[:20, 0, 0].astype(np.int64))
+    heights = np.stack([model.replay_buffer.frames(model.replay_buffer.obs_ids[k:k + 1, 0])["height"][0, 0].numpy()
+                        for k in range(20)])
+    on_object = heights.reshape(20, -1)[np.arange(20), pixels] > 0.01
+    assert (primitives == 0).any() and not on_object[primitives == 0].any()  # one block: pushed from beside it
+    with pytest.raises(ValueError, match="'shear' exploration needs the colour heightmap"):
+        explore_at_objects(heights[0], model.codec, lambda: 0, "shear")
+    env.close()

@@ -4,8 +4,10 @@
 # (24 episodes a family). Stages (default: base memory):
 #   base     PushGraspGain-v0 and GraspOnly-v0 with slot_blend.yml, into runs/slot_blend
 #   memory   PushGraspGain-v0 with memory.yml (training_memory 2), into runs/slot_blend_memory
+#   shear    PushGraspGain-v0 with shear.yml (memory.yml exploring with boundary-shear pushes),
+#            into runs/slot_blend_shear
 # SEEDS (default 0 1 2) picks the seeds. After each sweep the runs' small files are copied here
-# (<env id>/seed_<s>, memory/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
+# (<env id>/seed_<s>, memory/<env id>/seed_<s>, shear/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
 # evaluations are reused, checkpointed runs resumed. From the repository root:
 #   SEEDS="0" nohup nice -n 5 docs/results/slot_blend/grid.sh memory > runs/slot_blend.log 2>&1 &
 cd "$(dirname "$0")/../../.."
@@ -28,7 +30,10 @@ stage() {  # STAGE SEED: one sweep
         memory) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/memory.yml $SCENES --num-cpus 2 \
                   --cpus-per-run 2 --log-dir runs/slot_blend_memory --methods PushGraspGain-v0 --seeds "$2" &&
                 collect runs/slot_blend_memory $HERE/memory ;;
-        *) echo "unknown stage $1 (allowed: base, memory)"; exit 2 ;;
+        shear) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/shear.yml $SCENES --num-cpus 2 \
+                  --cpus-per-run 2 --log-dir runs/slot_blend_shear --methods PushGraspGain-v0 --seeds "$2" &&
+               collect runs/slot_blend_shear $HERE/shear ;;
+        *) echo "unknown stage $1 (allowed: base, memory, shear)"; exit 2 ;;
     esac
 }
 for seed in ${SEEDS:-0 1 2}; do
