@@ -5,7 +5,9 @@ Each push is made from the scene as drawn (``reset(seed=episode)``); then up to 
 slot oracle's grasp candidates over bars (``oracles._targeted_grasp_candidates``, the hand's pads
 first) are tried, each from the pushed world restored, until one holds a bar. Loose objects in slot
 scenes are never bars, so a held bar is one the push freed (grasping alone holds none: the slot
-proof, docs/results/slot/).
+proof, docs/results/slot/). The push goes through ``PushGraspGain-v0``'s reward, so each line also
+says how many of the pushes that freed a bar the project's reward paid (a graspability gain of at
+least ``min_gain``; the others earn -0.1 and no future value), with their gains.
 
 ``python benchmarks/push_access.py beside shear [--episodes 8] [--pushes 4] [--tries 12]``, fast
 profile (112 x 112, 16 rotations); about 8 minutes a rule on one core.
@@ -58,24 +60,30 @@ def main() -> None:
     parser.add_argument("--pushes", type=int, default=4, help="pushes tried per scene, each from the scene as drawn")
     parser.add_argument("--tries", type=int, default=12, help="bar grasps tried after a push, at most")
     args = parser.parse_args()
-    env = gym.make("PushGrasp-v0", heightmap_size=112, camera_image_size=(320, 240), num_rotations=16,
-                   scenario="slot").unwrapped
+    rewarded = gym.make("PushGraspGain-v0", heightmap_size=112, camera_image_size=(320, 240), num_rotations=16,
+                        scenario="slot")
+    env = rewarded.unwrapped
     for rule in args.rules:
         np.random.seed(1)
-        counts, start = collections.Counter(), time.perf_counter()
+        counts, start, freeing_gains = collections.Counter(), time.perf_counter(), []
         for episode in range(args.episodes):
             for _ in range(args.pushes):
-                observation, _ = env.reset(seed=episode)
+                observation, _ = rewarded.reset(seed=episode)
                 rotation, pixel = exploring_push(rule, observation)
-                observation, _, _, _, info = env.step(env.codec.encode("push", rotation, *divmod(pixel, 112)))
+                observation, _, _, _, info = rewarded.step(env.codec.encode("push", rotation, *divmod(pixel, 112)))
                 counts["pushes"] += 1
                 if info["objects_out_step"]:
                     counts["pushed off the table"] += 1  # a body left: PyBullet cannot restore the world
                     continue
-                counts["bar held after"] += bar_held_after(env, observation, args.tries, counts)
+                freed = bar_held_after(env, observation, args.tries, counts)
+                counts["bar held after"] += freed
+                counts["paid"] += not info["no_future_value"]
+                if freed:
+                    counts["freed a bar and paid"] += not info["no_future_value"]
+                    freeing_gains.append(round(info["graspability_gain"], 4))
         print(f"slot, {rule}: a bar held after {counts['bar held after']} of {counts['pushes']} pushes; "
-              f"{dict(counts)}; {time.perf_counter() - start:.0f} s")
-    env.close()
+              f"{dict(counts)}; the freeing pushes' gains {sorted(freeing_gains)}; {time.perf_counter() - start:.0f} s")
+    rewarded.close()
 
 
 if __name__ == "__main__":

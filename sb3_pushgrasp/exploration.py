@@ -8,7 +8,8 @@ pixel starts on top of the object and mostly passes over it: in ``benchmarks/pus
 (random scenes) and 5 in 32 (gathering), pushes beside objects 9 in 32 and 10 in 32.
 ``"shear"``: grasps as ``"object"``; a push is Danielczuk et al. 2018's boundary shear where an
 object touches another (:func:`push_shear`), else the ``"beside"`` push. On slot scenes a bar could
-be grasped after 11 of 32 such pushes, after 2 of 32 ``"beside"`` pushes (``benchmarks/push_access.py``).
+be grasped after 11 of 32 such pushes, after 2 of 32 ``"beside"`` pushes (``benchmarks/push_access.py``);
+the project's reward paid 10 of the 11.
 """
 
 from __future__ import annotations
