@@ -25,7 +25,8 @@ from sb3_pushgrasp.actions import ActionCodec
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, HeightmapGrid
 from sb3_pushgrasp.vision.segments import label_segments
 
-__all__ = ["BESIDE", "TOUCHING", "explore_at_objects", "heightmap_resolution", "push_beside", "push_shear"]
+__all__ = ["BESIDE", "TOUCHING", "explore_at_objects", "heightmap_resolution", "push_beside", "push_shear",
+           "shear_candidates"]
 
 BESIDE = (0.016, 0.032)  # metres from the nearest object where a "beside" push starts
 TOUCHING = 0.01  # metres between two segments that a "shear" push separates, at most
@@ -55,6 +56,31 @@ def _rotation_of(d_row: float, d_col: float, num_rotations: int) -> int:
     return round((math.atan2(d_row, d_col) % (2 * math.pi)) / (2 * math.pi / num_rotations)) % num_rotations
 
 
+def _touching_neighbour(labels: np.ndarray, segment: int, resolution: float) -> int | None:
+    """The segment nearest ``segment`` where it is within :data:`TOUCHING`, else None."""
+    others = np.argwhere((labels > 0) & (labels != segment))
+    if not len(others):
+        return None
+    distance = distance_transform_edt(labels != segment)[others[:, 0], others[:, 1]] * resolution
+    return None if distance.min() > TOUCHING else int(labels[tuple(others[np.argmin(distance)])])
+
+
+def _shear_start(labels: np.ndarray, height: np.ndarray, segment: int, neighbour: int, sign: float, offset: float,
+                 resolution: float, num_rotations: int) -> tuple[int, int] | None:
+    """``(rotation, flat pixel)`` pushing ``segment`` along its boundary with ``neighbour`` (``sign``
+    picks the way), from ``offset`` metres beyond its trailing edge; None off the table or on an object."""
+    size = height.shape[-1]
+    pixels = np.argwhere(labels == segment).astype(np.float64)
+    centre = pixels.mean(axis=0)
+    across = np.argwhere(labels == neighbour).mean(axis=0) - centre
+    along = np.array([-across[1], across[0]]) * sign / max(np.linalg.norm(across), 1e-9)
+    back = ((pixels - centre) @ along).min() - offset / resolution
+    row, col = np.rint(centre + back * along).astype(int)
+    if not (0 <= row < size and 0 <= col < size) or height[row, col] > OCCUPIED_HEIGHT:
+        return None
+    return _rotation_of(along[0], along[1], num_rotations), int(row) * size + int(col)
+
+
 def push_shear(height: np.ndarray, color: np.ndarray, num_rotations: int,
                resolution: float | None = None) -> tuple[int, int] | None:
     """``(rotation, flat pixel)`` of a boundary-shear push (Danielczuk et al. 2018): a random object
@@ -62,25 +88,31 @@ def push_shear(height: np.ndarray, color: np.ndarray, num_rotations: int,
     their boundary (across the line between their centroids, either way), from a table pixel
     ``BESIDE`` its trailing edge; None where no segment touches another or that pixel is off the
     table. ``height`` ``(S, S)`` metres, ``color`` ``(3, S, S)`` uint8, ``resolution`` metres a pixel."""
-    size = height.shape[-1]
-    resolution = resolution or HeightmapGrid(DEFAULT_BOUNDS, size).resolution
+    resolution = resolution or HeightmapGrid(DEFAULT_BOUNDS, height.shape[-1]).resolution
     labels = label_segments(height, color, resolution)
     if labels.max() < 2:
         return None
-    pushed = labels == np.random.randint(1, labels.max() + 1)
-    others = np.argwhere((labels > 0) & ~pushed)
-    distance = distance_transform_edt(~pushed)[others[:, 0], others[:, 1]] * resolution
-    if distance.min() > TOUCHING:
+    segment = np.random.randint(1, labels.max() + 1)
+    neighbour = _touching_neighbour(labels, segment, resolution)
+    if neighbour is None:
         return None
-    pixels = np.argwhere(pushed).astype(np.float64)
-    centre = pixels.mean(axis=0)
-    across = np.argwhere(labels == labels[tuple(others[np.argmin(distance)])]).mean(axis=0) - centre
-    along = np.array([-across[1], across[0]]) * np.random.choice((-1.0, 1.0)) / max(np.linalg.norm(across), 1e-9)
-    back = ((pixels - centre) @ along).min() - np.random.uniform(*BESIDE) / resolution
-    row, col = np.rint(centre + back * along).astype(int)
-    if not (0 <= row < size and 0 <= col < size) or height[row, col] > OCCUPIED_HEIGHT:
-        return None
-    return _rotation_of(along[0], along[1], num_rotations), int(row) * size + int(col)
+    sign = np.random.choice((-1.0, 1.0))
+    return _shear_start(labels, height, segment, neighbour, sign, np.random.uniform(*BESIDE), resolution, num_rotations)
+
+
+def shear_candidates(height: np.ndarray, color: np.ndarray, num_rotations: int,
+                     resolution: float | None = None) -> list[tuple[int, int]]:
+    """Every boundary-shear push of :func:`push_shear`, each way, from the middle of ``BESIDE``:
+    ``(rotation, flat pixel)`` pairs, no random draws."""
+    resolution = resolution or HeightmapGrid(DEFAULT_BOUNDS, height.shape[-1]).resolution
+    labels = label_segments(height, color, resolution)
+    pushes = []
+    for segment in range(1, labels.max() + 1 if labels.max() >= 2 else 1):
+        neighbour = _touching_neighbour(labels, segment, resolution)
+        for sign in ((-1.0, 1.0) if neighbour is not None else ()):
+            push = _shear_start(labels, height, segment, neighbour, sign, sum(BESIDE) / 2, resolution, num_rotations)
+            pushes += [push] if push is not None else []
+    return pushes
 
 
 def heightmap_resolution(env: VecEnv | None) -> float | None:

@@ -212,7 +212,7 @@ def test_segments_split_touching_objects_by_colour_or_height_and_drop_specks():
 
 
 def test_shear_pushes_slide_an_object_along_its_neighbour_from_beyond_its_end():
-    from sb3_pushgrasp.exploration import push_shear
+    from sb3_pushgrasp.exploration import push_shear, shear_candidates
 
     height = np.zeros((SIZE, SIZE), np.float32)
     height[30:70, 40:46] = height[30:70, 46:52] = 0.025  # two bars side by side, along the rows (y)
@@ -228,9 +228,13 @@ def test_shear_pushes_slide_an_object_along_its_neighbour_from_beyond_its_end():
         assert abs(math.cos(angle)) < 1e-9 and math.sin(angle) * (50 - row) > 0  # along the bars, into them
         directions.add(rotation)
     assert directions == {ROTATIONS // 4, 3 * ROTATIONS // 4}  # from either end
+    candidates = shear_candidates(height, color, ROTATIONS, RESOLUTION)  # each bar, each way, 2.4 cm out
+    assert sorted(candidates) == sorted((rotation, row * SIZE + col) for rotation, row in ((4, 24), (12, 75))
+                                        for col in (42, 48))  # a 6-pixel bar's middle, 42.5, rounds to 42
     lone = painted(height, (30, 40, 40, 6, (200, 40, 40)))
     height[30:70, 46:52] = 0
     assert push_shear(height, lone, ROTATIONS, RESOLUTION) is None  # nothing touches it: no boundary
+    assert shear_candidates(height, lone, ROTATIONS, RESOLUTION) == []
 
 
 def test_shear_exploration_reads_the_colour_map_and_falls_back_beside_a_lone_object():
