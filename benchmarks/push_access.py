@@ -24,15 +24,13 @@ import numpy as np
 import sb3_pushgrasp  # noqa: F401  (the env ids)
 from sb3_pushgrasp.envs.push_grasp_env import PushGraspEnv
 from sb3_pushgrasp.experiments.oracles import _targeted_grasp_candidates
-from sb3_pushgrasp.exploration import push_beside, push_shear
+from sb3_pushgrasp.exploration import exploring_push
 from sb3_pushgrasp.sim.scene_spec import object_shape
 
 
-def exploring_push(rule: str, observation: dict) -> tuple[int, int]:
-    """``(rotation, flat pixel)`` of the rule's push (``shear`` falls back to ``beside``, as it explores)."""
-    height = observation["height"][0]
-    push = push_shear(height, observation["color"], 16) if rule == "shear" else None
-    push = push or push_beside(height, 16)
+def push_of(rule: str, observation: dict) -> tuple[int, int]:
+    """``(rotation, flat pixel)`` of the rule's exploring push (``exploration.exploring_push``)."""
+    push = exploring_push(observation["height"][0], 16, rule, color=observation["color"])
     if push is None:
         raise RuntimeError("no push start beside an object: the slot scene has no objects")
     return push
@@ -69,7 +67,7 @@ def main() -> None:
         for episode in range(args.episodes):
             for _ in range(args.pushes):
                 observation, _ = rewarded.reset(seed=episode)
-                rotation, pixel = exploring_push(rule, observation)
+                rotation, pixel = push_of(rule, observation)
                 observation, _, _, _, info = rewarded.step(env.codec.encode("push", rotation, *divmod(pixel, 112)))
                 counts["pushes"] += 1
                 if info["objects_out_step"]:

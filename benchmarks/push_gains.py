@@ -20,7 +20,7 @@ import collections
 import gymnasium as gym
 import numpy as np
 import sb3_pushgrasp  # noqa: F401  (the env ids)
-from sb3_pushgrasp.exploration import push_beside, push_shear
+from sb3_pushgrasp.exploration import exploring_push, push_beside
 from sb3_pushgrasp.vision.heightmap import OCCUPIED_HEIGHT
 
 
@@ -43,10 +43,10 @@ def beside_objects(height: np.ndarray, color: np.ndarray, rng: np.random.Generat
 
 
 def shear(height: np.ndarray, color: np.ndarray, rng: np.random.Generator) -> tuple[int, int, int] | None:
-    """The ``shear`` exploration's push (``exploration.push_shear``, else ``push_beside``)."""
-    push = push_shear(height, color, 16)
+    """The ``shear`` exploration's push (``exploration.exploring_push``: ``push_shear``, else ``push_beside``)."""
+    push = exploring_push(height, 16, "shear", color=color)
     if push is None:
-        return beside_objects(height, color, rng)
+        return None
     rotation, pixel = push
     return rotation, *divmod(pixel, height.shape[-1])
 

@@ -69,7 +69,8 @@ def after_push(model, env, actions: int) -> None:
             spec = jitter_scene(spec, np.random.default_rng(1_000_000 + plan["repeat"]))  # as the proof jittered it
         observation, _ = env.reset(seed=0, options={"scene": spec})
         primitives = [codec.decode(a).primitive for a in plan["actions"]]
-        for action in plan["actions"][:primitives.index("push") + 1]:
+        first_push = primitives.index("push")
+        for action in plan["actions"][:first_push + 1]:
             observation, *_ = env.step(action)
         actor = GreedyActor(model, env, True, getattr(model, "training_memory", None) or None)
         actor.reset()
@@ -83,7 +84,7 @@ def after_push(model, env, actions: int) -> None:
         counts["plans"] += 1
         counts["plans with a bar grasped"] += bars > 0
         counts["bars grasped"] += bars
-        counts["bars the plan grasped after its push"] += sum(p == "grasp" for p in primitives[primitives.index("push"):])
+        counts["bars the plan grasped after its push"] += sum(p == "grasp" for p in primitives[first_push:])
     print(f"after the proof's first push, {actions} actions of the model: {dict(counts)}")
 
 

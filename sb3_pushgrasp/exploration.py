@@ -25,8 +25,8 @@ from sb3_pushgrasp.actions import ActionCodec
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, HeightmapGrid
 from sb3_pushgrasp.vision.segments import label_segments
 
-__all__ = ["BESIDE", "TOUCHING", "explore_at_objects", "heightmap_resolution", "push_beside", "push_shear",
-           "shear_candidates"]
+__all__ = ["BESIDE", "TOUCHING", "explore_at_objects", "exploring_push", "heightmap_resolution", "push_beside",
+           "push_shear", "shear_candidates"]
 
 BESIDE = (0.016, 0.032)  # metres from the nearest object where a "beside" push starts
 TOUCHING = 0.01  # metres between two segments that a "shear" push separates, at most
@@ -107,12 +107,28 @@ def shear_candidates(height: np.ndarray, color: np.ndarray, num_rotations: int,
     resolution = resolution or HeightmapGrid(DEFAULT_BOUNDS, height.shape[-1]).resolution
     labels = label_segments(height, color, resolution)
     pushes = []
-    for segment in range(1, labels.max() + 1 if labels.max() >= 2 else 1):
+    for segment in range(1, labels.max() + 1):
         neighbour = _touching_neighbour(labels, segment, resolution)
-        for sign in ((-1.0, 1.0) if neighbour is not None else ()):
+        if neighbour is None:
+            continue
+        for sign in (-1.0, 1.0):
             push = _shear_start(labels, height, segment, neighbour, sign, sum(BESIDE) / 2, resolution, num_rotations)
-            pushes += [push] if push is not None else []
+            if push is not None:
+                pushes.append(push)
     return pushes
+
+
+def exploring_push(height: np.ndarray, num_rotations: int, rule: str, resolution: float | None = None,
+                   color: np.ndarray | None = None) -> tuple[int, int] | None:
+    """``(rotation, flat pixel)`` of an exploring push by ``rule``: ``"beside"`` (:func:`push_beside`)
+    or ``"shear"`` (:func:`push_shear` with ``color`` ``(3, S, S)``, else :func:`push_beside`)."""
+    if rule == "shear":
+        if color is None:
+            raise ValueError("the 'shear' exploration needs the colour heightmap")
+        push = push_shear(height, color, num_rotations, resolution)
+        if push is not None:
+            return push
+    return push_beside(height, num_rotations, resolution)
 
 
 def heightmap_resolution(env: VecEnv | None) -> float | None:
@@ -127,17 +143,12 @@ def explore_at_objects(height: np.ndarray, codec: ActionCodec, draw_primitive: C
                        rule: str = "object", resolution: float | None = None, color: np.ndarray | None = None) -> int:
     """One exploring flat action for a height map ``(S, S)`` by ``rule``: ``"object"``, ``"beside"``
     (:func:`push_beside`, ``resolution`` metres a pixel) or ``"shear"`` (:func:`push_shear` with the
-    ``color`` ``(3, S, S)``, else :func:`push_beside`)."""
+    ``color`` ``(3, S, S)``, else :func:`push_beside`): :func:`exploring_push`."""
     flat = height.reshape(-1)
     if rule in ("beside", "shear"):
         primitive = draw_primitive()
-        push = None
-        if codec.primitives[primitive] == "push":
-            if rule == "shear":
-                if color is None:
-                    raise ValueError("the 'shear' exploration needs the colour heightmap")
-                push = push_shear(height, color, codec.num_rotations, resolution)
-            push = push or push_beside(height, codec.num_rotations, resolution)
+        is_push = codec.primitives[primitive] == "push"
+        push = exploring_push(height, codec.num_rotations, rule, resolution, color) if is_push else None
         if push is not None:
             return int(codec.join(primitive, *push))
     occupied = np.nonzero(flat > OCCUPIED_HEIGHT)[0]

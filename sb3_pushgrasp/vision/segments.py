@@ -24,15 +24,13 @@ MIN_SEGMENT_AREA = 1.5e-4  # square metres (1.5 cm²): smaller segments are edge
 def _joined(height: np.ndarray, color: np.ndarray, occupied: np.ndarray, axis: int) -> np.ndarray:
     """``(S, S)`` bool: the pixel and its next neighbour along ``axis`` (0: rows, 1: columns) join
     one segment; False in the last row or column."""
-    def pairs(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # (pixel, next pixel) along axis, trailing axes
-        n = a.shape[-2 + axis]
-        return np.take(a, range(n - 1), axis=axis - 2), np.take(a, range(1, n), axis=axis - 2)
-
-    (h0, h1), (c0, c1), (o0, o1) = pairs(height), pairs(color), pairs(occupied)
-    same = (np.abs(h1 - h0) < SAME_HEIGHT) & (np.abs(c1 - c0).max(axis=0) < SAME_COLOR) & o0 & o1
-    pad = [(0, 0), (0, 0)]
-    pad[axis] = (0, 1)
-    return np.pad(same, pad)
+    ahead = (slice(1, None), slice(None)) if axis == 0 else (slice(None), slice(1, None))
+    here = (slice(None, -1), slice(None)) if axis == 0 else (slice(None), slice(None, -1))
+    same = ((np.abs(height[ahead] - height[here]) < SAME_HEIGHT) & occupied[ahead] & occupied[here]
+            & (np.abs(color[(slice(None), *ahead)] - color[(slice(None), *here)]).max(axis=0) < SAME_COLOR))
+    joined = np.zeros(height.shape, dtype=bool)
+    joined[here] = same
+    return joined
 
 
 def label_segments(height: np.ndarray, color: np.ndarray, resolution: float) -> np.ndarray:
@@ -44,22 +42,19 @@ def label_segments(height: np.ndarray, color: np.ndarray, resolution: float) -> 
     """
     if height.ndim != 2 or color.shape != (3, *height.shape):
         raise ValueError(f"label_segments needs height (S, S) and color (3, S, S); got {height.shape} and {color.shape}")
-    size = height.size
     occupied = height > OCCUPIED_HEIGHT
     color = color.astype(np.int16)
-    index = np.arange(size).reshape(height.shape)
-    rows, cols = [], []
-    for axis, offset in ((0, height.shape[1]), (1, 1)):
-        joined = _joined(height, color, occupied, axis).reshape(-1)
-        rows.append(index.reshape(-1)[joined])
-        cols.append(index.reshape(-1)[joined] + offset)
-    first, second = np.concatenate(rows), np.concatenate(cols)
-    graph = coo_matrix((np.ones(len(first), dtype=np.int8), (first, second)), shape=(size, size))
+    index = np.arange(height.size).reshape(height.shape)
+    edges = [(index[joined], index[joined] + step)  # (pixel, its neighbour) of every joined pair
+             for joined, step in ((_joined(height, color, occupied, 0), height.shape[1]),
+                                  (_joined(height, color, occupied, 1), 1))]
+    first, second = (np.concatenate(ends) for ends in zip(*edges, strict=True))
+    graph = coo_matrix((np.ones(len(first), dtype=np.int8), (first, second)), shape=(height.size, height.size))
     _, component = connected_components(graph, directed=False)
     component = np.where(occupied.reshape(-1), component + 1, 0)
     ids, areas = np.unique(component[component > 0], return_counts=True)
-    kept = ids[areas * resolution**2 >= MIN_SEGMENT_AREA]
-    kept = kept[np.argsort(-areas[np.isin(ids, kept)], kind="stable")]
+    big = areas * resolution**2 >= MIN_SEGMENT_AREA
+    kept = ids[big][np.argsort(-areas[big], kind="stable")]  # largest first
     lookup = np.zeros(component.max() + 1, dtype=np.int64)
     lookup[kept] = np.arange(1, len(kept) + 1)
     return lookup[component].reshape(height.shape)
