@@ -13,6 +13,7 @@ since later actions meet a fuller replay buffer and fewer cached target values.
 
     .venv/bin/python benchmarks/bench_run.py --env-process                 # the main job
     .venv/bin/python benchmarks/bench_run.py --env PushGrasp-v0 --env-process
+    .venv/bin/python benchmarks/bench_run.py --env-process --next-values acted   # VPG's stored labels
 """
 
 from __future__ import annotations
@@ -34,7 +35,8 @@ from sb3_pushgrasp.experiments.checkpoints import RunCheckpoints
 from sb3_pushgrasp.experiments.config import default_config_path, load_config
 from sb3_pushgrasp.experiments.train import resolve_profile, train
 
-PARTS = ("choose", "env step", "targets during the env step", "train step", "checkpoint")
+PARTS = ("choose", "env step", "targets during the env step", "gradient step during the env step", "train step",
+         "checkpoint")
 
 
 class Timers:
@@ -72,6 +74,8 @@ def main() -> None:
     parser.add_argument("--actions", type=int, default=300)
     parser.add_argument("--scale-to", type=int, default=3000)
     parser.add_argument("--env-process", action="store_true", help="as the README's main command runs it")
+    parser.add_argument("--next-values", choices=("config", "target", "acted"), default="config",
+                        help="PushGraspDQN's next_values (default: the config's)")
     args = parser.parse_args()
     keep_heap()  # as the commands do
     profile = resolve_profile(args.profile)
@@ -82,6 +86,7 @@ def main() -> None:
     timers.wrap(DummyVecEnv, "step_wait", "env step")
     timers.wrap(SubprocVecEnv, "step_wait", "env step")
     timers.wrap(PushGraspDQN, "_prefetch_next_batch", "targets during the env step")
+    timers.wrap(PushGraspDQN, "_step_beside_env", "gradient step during the env step")
     timers.wrap(RunCheckpoints, "save", "checkpoint")
     on_step = RunCheckpoints._on_step  # the last callback of each action: the action ends there
 
@@ -95,13 +100,15 @@ def main() -> None:
     start = time.perf_counter()
     try:
         train(args.env, profile=profile, timesteps=args.actions, log_dir=folder, env_process=args.env_process,
-              progress_seconds=None, verbose=0)
+              progress_seconds=None, verbose=0,
+              algorithm_overrides=None if args.next_values == "config" else {"next_values": args.next_values})
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     wall = time.perf_counter() - start
     measured = timers.per_action[warm_up:]
     seconds = sum(a["total"] for a in measured) / len(measured)
-    print(f"{args.env}, {profile} profile{', env in a worker process' if args.env_process else ''}: "
+    print(f"{args.env}, {profile} profile{', env in a worker process' if args.env_process else ''}, "
+          f"next_values {args.next_values}: "
           f"{args.actions} actions in {wall:.0f} s of wall time (start-up and model.zip included)")
     print(f"actions {warm_up + 1}..{args.actions} (after the warm-up): {seconds:.3f} s an action, "
           f"{args.scale_to} actions at that rate: {args.scale_to * seconds / 60:.1f} min")

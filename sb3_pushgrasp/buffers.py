@@ -69,6 +69,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         self.timeouts = np.zeros(slots, dtype=np.float32)
         self.no_future = np.zeros(slots, dtype=np.float32)  # info["no_future_value"]: no bootstrapped future
         self.surprise = np.full(slots, np.nan, dtype=np.float32)  # |TD error| at the slot's last train step
+        self.acted_values = np.full(slots, np.nan, dtype=np.float32)  # PushGraspDQN next_values="acted": V(s')
         self.obs_ids = np.full(slots, -1, dtype=np.int64)
         self.next_ids = np.full(slots, -1, dtype=np.int64)
         self._keys = list(observation_space.spaces)
@@ -115,7 +116,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         return self._hold(self._store(observation))
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickle; a buffer saved before ``no_future`` (``surprise``) existed gets it as zeros (NaN).
+        """Unpickle; a buffer saved before ``no_future`` (``surprise``, ``acted_values``) existed gets it as zeros (NaN).
         One without the arrays every version has is refused with a ``ValueError``."""
         missing = [key for key in ("actions", "rewards", "dones", "obs_ids", "next_ids", "_frames", "_refs", "_keys")
                    if key not in state]
@@ -124,8 +125,9 @@ class CompactReplayBuffer(DictReplayBuffer):
         self.__dict__.update(state)
         if "no_future" not in state:
             self.no_future = np.zeros_like(self.dones)
-        if "surprise" not in state:
-            self.surprise = np.full_like(self.dones, np.nan)
+        for key in ("surprise", "acted_values"):
+            if key not in state:
+                setattr(self, key, np.full_like(self.dones, np.nan))
 
     # -- SB3's buffer interface -------------------------------------------------------------------
     def add(  # type: ignore[override]
@@ -154,6 +156,7 @@ class CompactReplayBuffer(DictReplayBuffer):
             self.timeouts[self.pos] = np.array([info.get("TimeLimit.truncated", False) for info in infos])
         self.no_future[self.pos] = np.array([bool(info.get(NO_FUTURE_VALUE, False)) for info in infos])
         self.surprise[self.pos] = np.nan  # not trained yet
+        self.acted_values[self.pos] = np.nan
         self.pos += 1
         if self.pos == self.buffer_size:
             self.full = True
@@ -226,6 +229,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         self.obs_ids.fill(-1)
         self.next_ids.fill(-1)
         self.surprise.fill(np.nan)
+        self.acted_values.fill(np.nan)
         self._frames.clear()
         self._refs.clear()
         self._pending = [None] * self.n_envs
@@ -240,7 +244,7 @@ class CompactReplayBuffer(DictReplayBuffer):
         """Bytes held: compressed frames plus the per-slot arrays (actions, rewards, flags, ids)."""
         frames = sum(len(blob) for frame in self._frames.values() for blob in frame)
         arrays = sum(a.nbytes for a in (self.actions, self.rewards, self.dones, self.timeouts, self.no_future, self.obs_ids,
-                                        self.next_ids))
+                                        self.next_ids, self.surprise, self.acted_values))
         return frames + arrays
 
     @classmethod

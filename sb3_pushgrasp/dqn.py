@@ -21,12 +21,13 @@ from sb3_pushgrasp.learner_options import EXPLORATIONS, LOSSES, check_learner_op
 from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 from sb3_pushgrasp.surprise import surprising_slot
-from sb3_pushgrasp.vec_env import BeforeStepWait
+from sb3_pushgrasp.target_values import NEXT_VALUES, NextValues
+from sb3_pushgrasp.vec_env import BeforeStepWait, one_core_for_the_env
 
-__all__ = ["EXPLORATIONS", "LOSSES", "PushGraspDQN"]
+__all__ = ["EXPLORATIONS", "LOSSES", "NEXT_VALUES", "PushGraspDQN"]
 
 
-class PushGraspDQN(SafeModelFiles, DQN):
+class PushGraspDQN(SafeModelFiles, NextValues, DQN):
     """DQN for :class:`PushGraspPolicy`, the paper's hyper-parameters by default; files as :class:`SafeModelFiles`.
 
     The train step computes the current Q only for each sample's executed primitive and
@@ -51,6 +52,11 @@ class PushGraspDQN(SafeModelFiles, DQN):
     :param training_memory: None (default): greedy training actions are the plain argmax. N: they go
         through the failure memory the evaluation acts with (``failure_memory.TrainingMemory``),
         after N grasps refused by an unchanged scene the best untried push (0: no such rule).
+    :param next_values: the targets' next-state values (:mod:`sb3_pushgrasp.target_values`): ``"target"``
+        (default, SB3's: the target network's max at every draw, cached per frame) or ``"acted"``
+        (VPG's stored labels: the online network's max when the transition is first trained on, kept;
+        the newest row's maps also choose the next action). ``"acted"`` needs a ``CompactReplayBuffer``
+        and no double Q.
     :param overlap_env_step: while the env steps in another process, draw the next batch (the same
         random numbers) and compute the target values of its stored rows on ``max(1, threads - 1)``
         threads; nothing learned changes. One env, one gradient step per step, no double Q, no
@@ -89,10 +95,18 @@ class PushGraspDQN(SafeModelFiles, DQN):
         grasp_first: int = 0,
         surprise_replay: bool = False,
         training_memory: int | None = None,
+        next_values: str = "target",
         **kwargs: Any,
     ) -> None:
         check_learner_options(exploration, loss, grasp_first, surprise_replay, train_on_newest, overlap_env_step,
                               training_memory)
+        if next_values not in NEXT_VALUES:
+            raise ValueError(f"unknown next_values {next_values!r}; allowed: {', '.join(NEXT_VALUES)}")
+        if next_values == "acted" and double_q:
+            raise ValueError("next_values='acted' stores one value per transition: it takes no double_q")
+        self.next_values, self._stashed_maps = next_values, None
+        self._pending_step: tuple[Any, torch.Tensor] | None = None  # next_values="acted": (batch, targets)
+        self._defer_gradient_step = False
         self.grasp_first, self.surprise_replay = grasp_first, surprise_replay
         self.training_memory, self._memory = training_memory, cast(TrainingMemory | None, None)
         self._batch_slots: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
@@ -118,8 +132,9 @@ class PushGraspDQN(SafeModelFiles, DQN):
 
     def _setup_model(self) -> None:
         super()._setup_model()
-        if self.surprise_replay and not isinstance(self.replay_buffer, CompactReplayBuffer):
-            raise ValueError(f"surprise_replay needs a CompactReplayBuffer, got {type(self.replay_buffer).__name__}")
+        for option, wanted in (("surprise_replay", self.surprise_replay), ("next_values='acted'", self.next_values == "acted")):
+            if wanted and not isinstance(self.replay_buffer, CompactReplayBuffer):
+                raise ValueError(f"{option} needs a CompactReplayBuffer, got {type(self.replay_buffer).__name__}")
         self.q_net_target.refresh_inference_on_notice()  # _on_step reports each target update
         # Saved resolved (a new dict, the caller's is left alone): a loaded model runs as it trained.
         self.policy_kwargs = {**self.policy_kwargs, "precision": self.q_net.precision}
@@ -177,63 +192,11 @@ class PushGraspDQN(SafeModelFiles, DQN):
         self._batch_slots = (slots, envs)
         return buffer.samples_at(slots, envs, env=self._vec_normalize_env)
 
-    def _targets(self, replay_data: Any) -> torch.Tensor:
-        discounts = replay_data.discounts if getattr(replay_data, "discounts", None) is not None else self.gamma
-        with torch.inference_mode():  # cheaper than no_grad: no version counters on the large maps
-            frame_ids = getattr(self.replay_buffer, "last_sampled_next_ids", None)
-            # No cache where a value could change without the target network changing: double Q
-            # (the online network picks), or VecNormalize (the same frame normalised anew).
-            if (self.double_q or self._vec_normalize_env is not None or frame_ids is None
-                    or len(frame_ids) != len(replay_data.rewards)):
-                next_value = self._batch_next_values(replay_data.next_observations)
-            else:
-                next_value = self._cached_next_values(replay_data.next_observations, frame_ids,
-                                                      replay_data.dones.reshape(-1) == 0)
-            target = (replay_data.rewards + (1 - replay_data.dones) * discounts * next_value).reshape(-1)
-        return target.clone()  # a normal tensor again, usable in the autograd graph of the loss
-
-    def _batch_next_values(self, next_observations: dict[str, torch.Tensor]) -> torch.Tensor:
-        """``max_a' Q(s', a'; theta-)`` (or double-Q's value) for a batch, ``(B, 1)``."""
-        next_q = self.q_net_target(next_observations)
-        if self.double_q:
-            best = self.q_net(next_observations).argmax(dim=1, keepdim=True)
-            return torch.gather(next_q, 1, best)
-        return next_q.max(dim=1, keepdim=True).values
-
-    def _cached_next_values(self, next_observations: dict[str, torch.Tensor], frame_ids: np.ndarray,
-                            bootstrapped: np.ndarray | torch.Tensor, prefetch: bool = False) -> torch.Tensor:
-        """``max_a' Q(s', a'; theta-)`` ``(B, 1)``, each frame's once per target network (frame ids
-        are never reused), each alone (a value does not depend on its batch; a resumed run, its cache
-        empty, gets the same); 0, uncomputed, for rows not ``bootstrapped`` (targets of their reward
-        alone). ``prefetch``: ahead for the next train step, which counts them as computed."""
-        version = (id(self.replay_buffer), self._target_updates)  # frame ids are per buffer
-        if self._next_value_version != version:
-            self._next_value_version, self._next_values = version, {}
-            self._prefetched.clear()
-        values = self._next_values
-        rows = [row for row in range(len(frame_ids)) if bootstrapped[row]]
-        for row, frame in zip(rows, frame_ids[rows].tolist(), strict=True):
-            if frame in values:
-                if not prefetch and frame in self._prefetched:
-                    self._prefetched.discard(frame)
-                    self.target_values_computed += 1
-                elif not prefetch:
-                    self.target_values_reused += 1
-                continue
-            single = {key: value[row:row + 1] for key, value in next_observations.items()}
-            values[frame] = self.q_net_target(single).max()
-            if prefetch:
-                self._prefetched.add(frame)
-                self.target_values_prefetched += 1
-            else:
-                self.target_values_computed += 1
-        next_values = torch.zeros(len(frame_ids), 1)
-        next_values[rows, 0] = torch.tensor([values[frame] for frame in frame_ids[rows].tolist()])
-        return next_values
-
     # -- overlapping the env step ---------------------------------------------------------------
     def _overlaps(self, env: VecEnv, train_freq: TrainFreq) -> bool:
-        """Whether this rollout prefetches the next batch's targets while ``env`` steps."""
+        """Whether this rollout works while ``env`` steps: ``next_values="target"`` prefetches the next batch's
+        target values, ``"acted"`` runs the last train step's gradient step (the next action was chosen
+        from the maps before it either way, so nothing computed changes)."""
         wanted = isinstance(env, SubprocVecEnv) if self.overlap_env_step == "auto" else bool(self.overlap_env_step)
         return (wanted and env.num_envs == 1 and train_freq == TrainFreq(1, TrainFrequencyUnit.STEP)
                 and self.gradient_steps == 1 and not self.double_q and self._vec_normalize_env is None
@@ -241,8 +204,9 @@ class PushGraspDQN(SafeModelFiles, DQN):
 
     def collect_rollouts(self, env: VecEnv, callback: Any, train_freq: TrainFreq, replay_buffer: Any,
                          action_noise: Any = None, learning_starts: int = 0, log_interval: int | None = None) -> Any:
+        self._defer_gradient_step = self.next_values == "acted" and self._overlaps(env, train_freq)
         if self._overlaps(env, train_freq):
-            env = BeforeStepWait(env, self._prefetch_next_batch)
+            env = BeforeStepWait(env, self._step_beside_env if self.next_values == "acted" else self._prefetch_next_batch)
         return super().collect_rollouts(env, callback, train_freq, replay_buffer, action_noise, learning_starts,
                                         log_interval)
 
@@ -264,13 +228,8 @@ class PushGraspDQN(SafeModelFiles, DQN):
             return
         frame_ids = buffer.next_frame_ids(slots[stored], envs[stored])
         bootstrapped = buffer.reward_only(slots[stored], envs[stored]) == 0
-        threads = torch.get_num_threads()
-        torch.set_num_threads(max(1, threads - 1))  # one core is the env's
-        try:
-            with torch.inference_mode():
-                self._cached_next_values(buffer.frames(frame_ids), frame_ids, bootstrapped, prefetch=True)
-        finally:
-            torch.set_num_threads(threads)
+        with one_core_for_the_env(), torch.inference_mode():
+            self._cached_next_values(buffer.frames(frame_ids), frame_ids, bootstrapped, prefetch=True)
 
     def _current(self, observations: dict[str, torch.Tensor], actions: torch.Tensor) -> torch.Tensor:
         """Q of the executed actions ``(B,)``, computing only their primitive and rotation."""
@@ -295,37 +254,70 @@ class PushGraspDQN(SafeModelFiles, DQN):
         return observations, actions, target[chosen]
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        self._apply_pending_step()
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         losses = []
         for _ in range(gradient_steps):
             replay_data = self._sample(batch_size)
             target = self._targets(replay_data)
-            actions = replay_data.actions.reshape(-1).long()
-            current = self._current(replay_data.observations, actions)  # type: ignore[arg-type]
-            loss = self._loss(current, target)
-            if self.surprise_replay:  # each slot's |TD error| (sb3_pushgrasp.surprise)
-                surprise = (current - target).abs().detach().cpu().numpy()
-                cast(CompactReplayBuffer, self.replay_buffer).surprise[self._batch_slots] = surprise
-            if self.grasp_symmetry:
-                mirrored = self._symmetric_grasps(replay_data, target)
-                if mirrored is not None:
-                    loss = loss + self._loss(self._current(mirrored[0], mirrored[1]), mirrored[2])
-            losses.append(loss.item())
-            self.policy.optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
-            self.policy.optimizer.step()
+            if self._defer_gradient_step:  # run while the env steps (_during_env_step)
+                self._pending_step = (replay_data, target)
+            else:
+                losses.append(self._gradient_step(replay_data, target))
         self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        self.logger.record("train/loss", float(np.mean(losses)))
+        if losses:
+            self.logger.record("train/loss", float(np.mean(losses)))
         looked_up = self.target_values_computed + self.target_values_reused
         if looked_up:
             self.logger.record("train/target_values_reused", self.target_values_reused / looked_up)
 
+    def _gradient_step(self, replay_data: Any, target: torch.Tensor) -> float:
+        """One SGD step on a batch and its targets ``(B,)``, in training mode; returns the loss."""
+        was_training = self.policy.training
+        self.policy.set_training_mode(True)
+        actions = replay_data.actions.reshape(-1).long()
+        current = self._current(replay_data.observations, actions)
+        loss = self._loss(current, target)
+        if self.surprise_replay:  # each slot's |TD error| (sb3_pushgrasp.surprise)
+            surprise = (current - target).abs().detach().cpu().numpy()
+            cast(CompactReplayBuffer, self.replay_buffer).surprise[self._batch_slots] = surprise
+        if self.grasp_symmetry:
+            mirrored = self._symmetric_grasps(replay_data, target)
+            if mirrored is not None:
+                loss = loss + self._loss(self._current(mirrored[0], mirrored[1]), mirrored[2])
+        self.policy.optimizer.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+        self.policy.optimizer.step()
+        self.policy.set_training_mode(was_training)
+        return loss.item()
+
+    def _apply_pending_step(self) -> None:
+        """The deferred gradient step, if one waits (before anything reads the weights it changes)."""
+        pending, self._pending_step = self._pending_step, None
+        if pending is not None:
+            self.logger.record("train/loss", self._gradient_step(*pending))
+
+    def _step_beside_env(self) -> None:
+        with one_core_for_the_env():
+            self._apply_pending_step()
+
+    def learn(self, *args: Any, **kwargs: Any) -> Any:
+        try:
+            return super().learn(*args, **kwargs)
+        finally:
+            self._apply_pending_step()
+            self._defer_gradient_step = False
+
+    def save(self, *args: Any, **kwargs: Any) -> None:
+        self._apply_pending_step()
+        super().save(*args, **kwargs)
+
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "_next_values", "_next_value_version", "_drawn_batch", "_prefetched",
-                "_batch_slots"]
+                "_batch_slots", "_stashed_maps", "_pending_step", "_defer_gradient_step"]
 
     # -- acting ---------------------------------------------------------------------------------
     def _explore(self, observation: dict[str, np.ndarray], explore: np.ndarray) -> np.ndarray:
@@ -339,15 +331,14 @@ class PushGraspDQN(SafeModelFiles, DQN):
             self._memory = self._memory or TrainingMemory(shape, self.training_memory, heightmap_resolution(self.env))
             self._memory.observe(heights)
         if self.exploration in ("object", "beside", "shear"):
-            actions = self._greedy(obs_tensor) if not explore.all() else np.zeros(batch, dtype=np.int64)
+            actions = self._greedy(obs_tensor, observation) if not explore.all() else np.zeros(batch, dtype=np.int64)
             resolution = heightmap_resolution(self.env) if self.exploration != "object" and explore.any() else None
             colors = observation["color"] if self.exploration == "shear" else [None] * batch
             for b in np.nonzero(explore)[0]:
                 actions[b] = explore_at_objects(heights[b], codec, self._explored_primitive, self.exploration,
                                                 resolution, colors[b])
             return actions if self._memory is None else self._memory.acted(actions)
-        with torch.no_grad():
-            q = net(obs_tensor).view(batch, net.num_primitives, per_primitive).cpu().numpy()
+        q = self._q_now(obs_tensor, observation).view(batch, net.num_primitives, per_primitive).cpu().numpy()
         actions = self._best(q)
         for b in np.nonzero(explore)[0]:
             primitive = self._explored_primitive()
@@ -368,9 +359,17 @@ class PushGraspDQN(SafeModelFiles, DQN):
             return q.reshape(len(q), -1).argmax(axis=1) if self._memory is None else self._memory.choose(q)
         return (q.shape[1] - 1) * q.shape[2] + q[:, -1].argmax(axis=1)
 
-    def _greedy(self, obs_tensor: dict[str, torch.Tensor]) -> np.ndarray:
-        with torch.no_grad():
-            q = self.q_net(obs_tensor)
+    def _q_now(self, obs_tensor: dict[str, torch.Tensor], observation: dict[str, np.ndarray]) -> torch.Tensor:
+        """Q ``(B, A)`` of ``observation``: those the train step just computed for it (``next_values="acted"``), else now."""
+        q = self._take_stashed_maps(observation) if self._stashed_maps is not None else None
+        if q is None:
+            self._apply_pending_step()  # the weights as without the overlap
+            with torch.no_grad():
+                q = self.q_net(obs_tensor)
+        return q
+
+    def _greedy(self, obs_tensor: dict[str, torch.Tensor], observation: dict[str, np.ndarray]) -> np.ndarray:
+        q = self._q_now(obs_tensor, observation)
         return self._best(q.view(len(q), self.q_net.num_primitives, -1).cpu().numpy())
 
     def predict(self, observation: np.ndarray | dict[str, np.ndarray], state: tuple[np.ndarray, ...] | None = None,

@@ -2,12 +2,26 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
+import torch
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-__all__ = ["BeforeStepWait"]
+__all__ = ["BeforeStepWait", "one_core_for_the_env"]
+
+
+@contextmanager
+def one_core_for_the_env() -> Iterator[None]:
+    """torch on one thread fewer (at least one) inside: the env's worker process has that core."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(max(1, threads - 1))
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
 
 
 class BeforeStepWait(VecEnvWrapper):

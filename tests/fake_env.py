@@ -12,14 +12,15 @@ from sb3_pushgrasp.actions import ActionCodec
 class BlockGraspEnv(gym.Env):
     """A ``block`` x ``block`` raised block at a random place; a grasp inside it pays 1, else 0.
 
-    Episodes last one action. Spaces as PushGraspEnv's: ``color`` (3, S, S) uint8, ``height``
+    Episodes last one action (with ``end_on_failure=False``: until a grasp holds). Spaces as
+    PushGraspEnv's: ``color`` (3, S, S) uint8, ``height``
     (1, S, S) float32 metres, ``Discrete(P * R * S * S)``. ``info["grasp_success"]`` as the env's.
     """
 
     def __init__(self, size: int = 16, num_rotations: int = 4, primitives: tuple[str, ...] = ("push", "grasp"),
-                 block: int = 4) -> None:
+                 block: int = 4, end_on_failure: bool = True) -> None:
         self.codec = ActionCodec(primitives, num_rotations, size, size)
-        self.size, self.block = size, block
+        self.size, self.block, self.end_on_failure = size, block, end_on_failure
         self.observation_space = spaces.Dict({
             "color": spaces.Box(0, 255, (3, size, size), np.uint8),
             "height": spaces.Box(0.0, 0.3, (1, size, size), np.float32),
@@ -47,4 +48,4 @@ class BlockGraspEnv(gym.Env):
         inside = r <= decoded.row < r + self.block and c <= decoded.col < c + self.block
         success = decoded.primitive == "grasp" and inside
         info = {"primitive": decoded.primitive, "grasp_success": success if decoded.primitive == "grasp" else None}
-        return self._obs(), float(success), True, False, info
+        return self._obs(), float(success), bool(success or self.end_on_failure), False, info

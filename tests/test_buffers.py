@@ -115,7 +115,7 @@ def test_real_observations_take_a_few_kib_per_transition():
         obs = nxt
     env.close()
     assert buffer.frames_stored == 7  # six steps of one episode: seven observations
-    per_transition = (buffer.stored_bytes() - 100 * 36) / 6
+    per_transition = (buffer.stored_bytes() - 100 * 44) / 6
     assert per_transition < 64 * 1024 / 4, per_transition  # well under the 64 KiB at 112^2
 
 

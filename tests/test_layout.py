@@ -19,6 +19,7 @@ LAYERS: dict[str, int] = {
     "_lazy": 0, "actions": 0, "allocator": 0, "files": 0, "info": 0, "learner_options": 0, "profiles": 0, "vision": 0,
     "vec_env": 1,
     "sim": 1, "buffers": 1, "callbacks": 1, "policies": 1, "exploration": 1, "failure_memory": 1, "surprise": 1,
+    "target_values": 1,
     "envs": 2, "dqn": 2,
     "": 3,  # the package's __init__: public names, env registration
     "experiments": 4,
