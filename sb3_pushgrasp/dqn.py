@@ -9,8 +9,7 @@ import torch
 import torch.nn.functional as F
 from stable_baselines3 import DQN
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, Schedule, TrainFreq, TrainFrequencyUnit
-from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer, sample_newest_first
@@ -22,12 +21,12 @@ from sb3_pushgrasp.policies.policy import PushGraspPolicy
 from sb3_pushgrasp.policies.q_network import PushGraspQNetwork
 from sb3_pushgrasp.surprise import surprising_slot
 from sb3_pushgrasp.target_values import NEXT_VALUES, NextValues
-from sb3_pushgrasp.vec_env import BeforeStepWait, one_core_for_the_env
+from sb3_pushgrasp.vec_env import EnvStepOverlap
 
 __all__ = ["EXPLORATIONS", "LOSSES", "NEXT_VALUES", "PushGraspDQN"]
 
 
-class PushGraspDQN(SafeModelFiles, NextValues, DQN):
+class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
     """DQN for :class:`PushGraspPolicy`, the paper's hyper-parameters by default; files as :class:`SafeModelFiles`.
 
     The train step computes the current Q only for each sample's executed primitive and
@@ -192,45 +191,6 @@ class PushGraspDQN(SafeModelFiles, NextValues, DQN):
         self._batch_slots = (slots, envs)
         return buffer.samples_at(slots, envs, env=self._vec_normalize_env)
 
-    # -- overlapping the env step ---------------------------------------------------------------
-    def _overlaps(self, env: VecEnv, train_freq: TrainFreq) -> bool:
-        """Whether this rollout works while ``env`` steps: ``next_values="target"`` prefetches the next batch's
-        target values, ``"acted"`` runs the last train step's gradient step (the next action was chosen
-        from the maps before it either way, so nothing computed changes)."""
-        wanted = isinstance(env, SubprocVecEnv) if self.overlap_env_step == "auto" else bool(self.overlap_env_step)
-        return (wanted and env.num_envs == 1 and train_freq == TrainFreq(1, TrainFrequencyUnit.STEP)
-                and self.gradient_steps == 1 and not self.double_q and self._vec_normalize_env is None
-                and isinstance(self.replay_buffer, CompactReplayBuffer))
-
-    def collect_rollouts(self, env: VecEnv, callback: Any, train_freq: TrainFreq, replay_buffer: Any,
-                         action_noise: Any = None, learning_starts: int = 0, log_interval: int | None = None) -> Any:
-        self._defer_gradient_step = self.next_values == "acted" and self._overlaps(env, train_freq)
-        if self._overlaps(env, train_freq):
-            env = BeforeStepWait(env, self._step_beside_env if self.next_values == "acted" else self._prefetch_next_batch)
-        return super().collect_rollouts(env, callback, train_freq, replay_buffer, action_noise, learning_starts,
-                                        log_interval)
-
-    def _prefetch_next_batch(self) -> None:
-        """While the env steps: draw the batch the train step after this step will use (the
-        buffer's :meth:`~sb3_pushgrasp.buffers.CompactReplayBuffer.draw`, as :meth:`_sample` would
-        draw it then), and compute the target values of its rows that are already stored (not the newest)."""
-        buffer = self.replay_buffer
-        assert isinstance(buffer, CompactReplayBuffer)
-        steps_after = self.num_timesteps + 1
-        if steps_after <= self.learning_starts:
-            return  # no train step follows this one
-        newest = buffer.pos  # the slot this step's transition goes into
-        stored = buffer.buffer_size if buffer.full or newest + 1 == buffer.buffer_size else newest + 1
-        slots, envs = buffer.draw(self.batch_size, newest if self.train_on_newest else None, stored)
-        self._drawn_batch = (steps_after, slots, envs)
-        stored = slots != newest
-        if not stored.any():
-            return
-        frame_ids = buffer.next_frame_ids(slots[stored], envs[stored])
-        bootstrapped = buffer.reward_only(slots[stored], envs[stored]) == 0
-        with one_core_for_the_env(), torch.inference_mode():
-            self._cached_next_values(buffer.frames(frame_ids), frame_ids, bootstrapped, prefetch=True)
-
     def _current(self, observations: dict[str, torch.Tensor], actions: torch.Tensor) -> torch.Tensor:
         """Q of the executed actions ``(B,)``, computing only their primitive and rotation."""
         primitive, rotation, pixel = self.codec.split(actions)
@@ -299,10 +259,6 @@ class PushGraspDQN(SafeModelFiles, NextValues, DQN):
         pending, self._pending_step = self._pending_step, None
         if pending is not None:
             self.logger.record("train/loss", self._gradient_step(*pending))
-
-    def _step_beside_env(self) -> None:
-        with one_core_for_the_env():
-            self._apply_pending_step()
 
     def learn(self, *args: Any, **kwargs: Any) -> Any:
         try:
