@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt
@@ -25,8 +26,8 @@ from sb3_pushgrasp.actions import ActionCodec
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, HeightmapGrid
 from sb3_pushgrasp.vision.segments import label_segments
 
-__all__ = ["BESIDE", "TOUCHING", "explore_at_objects", "exploring_push", "heightmap_resolution", "push_beside",
-           "push_shear", "shear_candidates"]
+__all__ = ["BESIDE", "TOUCHING", "ShearPushes", "explore_at_objects", "exploring_push", "heightmap_resolution",
+           "push_beside", "push_shear", "shear_candidates"]
 
 BESIDE = (0.016, 0.032)  # metres from the nearest object where a "beside" push starts
 TOUCHING = 0.01  # metres between two segments that a "shear" push separates, at most
@@ -116,6 +117,22 @@ def shear_candidates(height: np.ndarray, color: np.ndarray, num_rotations: int,
             if push is not None:
                 pushes.append(push)
     return pushes
+
+
+@dataclass(frozen=True)
+class ShearPushes:
+    """The failure memory's push candidates (``FailureMemory(push_candidates=ShearPushes(R, m))``):
+    every :func:`shear_candidates` push of a scene as flat indices ``rotation * S * S + pixel`` into
+    the push maps ``(R, S, S)``."""
+
+    num_rotations: int
+    resolution: float | None = None
+
+    def __call__(self, height: np.ndarray, color: np.ndarray) -> np.ndarray:
+        """``height`` ``(S, S)`` (or ``(1, S, S)``) metres, ``color`` ``(3, S, S)``: ``(N,)`` int64."""
+        height = np.asarray(height).reshape(np.shape(height)[-2:])
+        pairs = shear_candidates(height, np.asarray(color), self.num_rotations, self.resolution)
+        return np.array([rotation * height.size + pixel for rotation, pixel in pairs], dtype=np.int64)
 
 
 def exploring_push(height: np.ndarray, num_rotations: int, rule: str, resolution: float | None = None,

@@ -12,7 +12,10 @@ it; where everything is masked the plain argmax acts. "Changed" is the env's cri
 
 With ``push_after`` (opt-in; None, the protocol's default, leaves it off), a scene that refused
 that many grasps in a row without changing gets the best push not yet tried instead of another
-grasp: a controller that failed to close on the same group twice moves it.
+grasp: a controller that failed to close on the same group twice moves it. With
+``push_candidates`` (a function of the height and colour maps, such as the boundary-shear pushes
+of :func:`sb3_pushgrasp.exploration.shear_push_actions`) that push is the best untried one among
+the candidates, the best untried push anywhere where none is left.
 
 Its state is four arrays with one row per env (:data:`MemoryState`), so it rides in SB3's
 ``predict(observation, state, episode_start, deterministic=True)`` as a recurrent policy's hidden
@@ -23,6 +26,7 @@ protocol (:class:`~sb3_pushgrasp.experiments.failure_memory.GreedyActor`) throug
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -40,6 +44,8 @@ NEIGHBOUR_RADIUS = 0.02  # metres: pixels this close to a tried action's pixel a
 # the height map the last action was chosen on; last_action[b] int64, that action (-1: none yet);
 # refused[b] int64, the grasps in a row that changed nothing since the scene last changed.
 MemoryState = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+# (height (S, S) metres, colour (3, S, S) uint8) -> flat indices into the push maps (R * S * S).
+PushCandidates = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 class FailureMemory:
@@ -49,15 +55,18 @@ class FailureMemory:
     :param resolution: metres per heightmap pixel (default: the default workspace's width / S).
     :param push_after: after this many refused grasps in a row in an unchanged scene, the best
         untried push (primitive 0 of ``("push", "grasp")``); None: off. Needs both primitives.
+    :param push_candidates: where given, that push is the best untried one among these candidates
+        of the scene (then :meth:`choose` needs the colour map).
     """
 
-    def __init__(self, shape: tuple[int, ...], resolution: float | None = None, push_after: int | None = None) -> None:
+    def __init__(self, shape: tuple[int, ...], resolution: float | None = None, push_after: int | None = None,
+                 push_candidates: PushCandidates | None = None) -> None:
         if len(shape) != 4 or shape[2] != shape[3] or min(shape) < 1:
             raise ValueError(f"shape must be the Q maps' (P, R, S, S), got {shape!r}")
         if push_after is not None and (push_after < 1 or shape[0] != 2):
             raise ValueError(f"push_after must be None or >= 1 with push and grasp maps (P = 2), got {push_after!r} "
                              f"with P = {shape[0]}")
-        self.push_after = push_after
+        self.push_after, self.push_candidates = push_after, push_candidates
         resolution = (DEFAULT_BOUNDS.x[1] - DEFAULT_BOUNDS.x[0]) / shape[2] if resolution is None else resolution
         if not resolution > 0:
             raise ValueError(f"resolution must be positive metres per pixel, got {resolution!r}")
@@ -69,6 +78,10 @@ class FailureMemory:
         self._disc = (rows[inside], cols[inside])
         self.state = self.initial_state(1)
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle (a model's training memory); one saved before ``push_candidates`` existed has none."""
+        self.__dict__.update({"push_candidates": None, **state})
+
     # -- one env (the evaluation protocol) ----------------------------------------------------------
     @property
     def masked(self) -> np.ndarray:
@@ -79,13 +92,16 @@ class FailureMemory:
         """A new episode: nothing tried yet."""
         self.state = self.initial_state(1)
 
-    def choose(self, q: np.ndarray, height: np.ndarray) -> int:
+    def choose(self, q: np.ndarray, height: np.ndarray, color: np.ndarray | None = None) -> int:
         """The flat action of the highest Q not masked (the highest of all where all are).
 
         :param q: Q maps ``(P, R, S, S)``.
         :param height: the observation's height map ``(S, S)`` or ``(1, S, S)``, metres.
+        :param color: its colour map ``(3, S, S)``: needed with ``push_candidates``.
         """
-        actions, self.state = self.choose_batch(np.asarray(q)[None], np.asarray(height)[None], self.state)
+        colors = None if color is None else np.asarray(color)[None]
+        actions, self.state = self.choose_batch(np.asarray(q)[None], np.asarray(height)[None], self.state,
+                                                color=colors)
         return int(actions[0])
 
     # -- a batch of envs (predict's state) ------------------------------------------------------------
@@ -113,12 +129,14 @@ class FailureMemory:
         return state
 
     def choose_batch(self, q: np.ndarray, height: np.ndarray, state: MemoryState,
-                     episode_start: np.ndarray | None = None) -> tuple[np.ndarray, MemoryState]:
+                     episode_start: np.ndarray | None = None,
+                     color: np.ndarray | None = None) -> tuple[np.ndarray, MemoryState]:
         """One action per env and the new state (``state`` is not changed).
 
         :param q: Q maps ``(B, P, R, S, S)``.
         :param height: height maps ``(B, S, S)`` or ``(B, 1, S, S)``, metres.
         :param episode_start: ``(B,)`` bool, where an episode began: that env's memory starts empty.
+        :param color: colour maps ``(B, 3, S, S)``: needed with ``push_candidates``.
         """
         envs = len(q)
         masked, last_height, last_action, refused = (a.copy() for a in self.check_state(state, envs))
@@ -128,7 +146,7 @@ class FailureMemory:
         for env in np.nonzero(starts)[0]:
             masked[env], last_action[env], refused[env] = False, -1, 0
         self._observe_all((masked, last_height, last_action, refused), height)
-        actions = self._best_all(q, masked, refused)
+        actions = self._best_all(q, masked, refused, height, color)
         return actions, (masked, height.copy(), actions.copy(), refused)
 
     def _observe_all(self, state: MemoryState, height: np.ndarray) -> None:
@@ -138,14 +156,26 @@ class FailureMemory:
             refused[env] = self._observe(masked[env], last_height[env], int(last_action[env]), height[env],
                                          int(refused[env]))
 
-    def _best_all(self, q: np.ndarray, masked: np.ndarray, refused: np.ndarray) -> np.ndarray:
+    def _best_all(self, q: np.ndarray, masked: np.ndarray, refused: np.ndarray, height: np.ndarray,
+                  color: np.ndarray | None) -> np.ndarray:
         """:meth:`_best` for every env: ``(B,)`` flat actions from ``q`` ``(B, P, R, S, S)``."""
-        return np.array([self._best(q[env], masked[env], int(refused[env])) for env in range(len(q))], dtype=np.int64)
+        if self.push_candidates is not None and color is None:
+            raise ValueError("a FailureMemory with push_candidates needs the observation's colour map")
+        scenes = [(height[env], None if color is None else np.asarray(color[env])) for env in range(len(q))]
+        return np.array([self._best(q[env], masked[env], int(refused[env]), scenes[env]) for env in range(len(q))],
+                        dtype=np.int64)
 
-    def _best(self, q: np.ndarray, masked: np.ndarray, refused: int) -> int:
-        """The highest Q not masked (of all where all are), over pushes only once ``push_after`` grasps were refused."""
+    def _best(self, q: np.ndarray, masked: np.ndarray, refused: int,
+              scene: tuple[np.ndarray, np.ndarray | None]) -> int:
+        """The highest Q not masked (of all where all are), over pushes only once ``push_after`` grasps
+        were refused: the best untried candidate push of ``scene`` (height, colour) where there are candidates."""
         if self.push_after is not None and refused >= self.push_after and not masked[0].all():
-            return int(np.where(masked[0], -np.inf, q[0]).argmax())  # push maps come first in the flat order
+            if self.push_candidates is not None:
+                candidates = np.asarray(self.push_candidates(*scene), dtype=np.int64)
+                untried = candidates[~masked[0].reshape(-1)[candidates]]
+                if len(untried):
+                    return int(untried[q[0].reshape(-1)[untried].argmax()])  # push maps come first
+            return int(np.where(masked[0], -np.inf, q[0]).argmax())
         return int(np.where(masked, -np.inf, q).argmax() if not masked.all() else q.argmax())
 
     def _observe(self, masked: np.ndarray, last_height: np.ndarray, last_action: int, height: np.ndarray,
@@ -173,18 +203,20 @@ class FailureMemory:
 
 def predict_with_memory(policy: Any, observation: dict[str, np.ndarray], state: MemoryState | None,
                         episode_start: np.ndarray | None, resolution: float | None = None,
-                        push_after: int | None = None) -> tuple[np.ndarray, MemoryState]:
+                        push_after: int | None = None,
+                        push_candidates: PushCandidates | None = None) -> tuple[np.ndarray, MemoryState]:
     """SB3's deterministic ``predict`` for a policy with ``q_maps`` (``PushGraspPolicy``), the failure
     memory riding in ``state``: ``(actions, state)``, one action per env (a scalar array for one
     observation without a batch axis). ``state`` None: nothing tried yet (then the action is the
     plain argmax); pass back what it returned, with ``episode_start`` where an episode began.
-    ``push_after``: :class:`FailureMemory`'s (a model trained with ``training_memory`` passes its own)."""
+    ``push_after``, ``push_candidates``: :class:`FailureMemory`'s (a model trained with
+    ``training_memory`` passes its own)."""
     vectorized = policy.is_vectorized_observation(observation)
     batch = observation if vectorized else {key: np.asarray(value)[None] for key, value in observation.items()}
     q = policy.q_maps(batch)
-    memory = FailureMemory(q.shape[1:], resolution, push_after)
+    memory = FailureMemory(q.shape[1:], resolution, push_after, push_candidates)
     state = memory.initial_state(len(q)) if state is None else state
-    actions, state = memory.choose_batch(q, batch["height"], state, episode_start)
+    actions, state = memory.choose_batch(q, batch["height"], state, episode_start, batch.get("color"))
     return (actions if vectorized else actions[0]), state
 
 
@@ -197,23 +229,33 @@ class TrainingMemory:
     :param shape: the Q maps' ``(P, R, S, S)``.
     :param push_after: :class:`FailureMemory`'s; None (or 0): none.
     :param resolution: metres per heightmap pixel (None: the default workspace's).
+    :param push_candidates: :class:`FailureMemory`'s.
     """
 
-    def __init__(self, shape: tuple[int, ...], push_after: int | None, resolution: float | None = None) -> None:
-        self.memory = FailureMemory(shape, resolution, push_after or None)
+    def __init__(self, shape: tuple[int, ...], push_after: int | None, resolution: float | None = None,
+                 push_candidates: PushCandidates | None = None) -> None:
+        self.memory = FailureMemory(shape, resolution, push_after or None, push_candidates)
         self.state: MemoryState = self.memory.initial_state(1)
+        self.color: np.ndarray | None = None
 
-    def observe(self, height: np.ndarray) -> None:
-        """The height maps ``(B, S, S)`` (or ``(B, 1, S, S)``, metres) the next actions are chosen on."""
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle; one saved before colour maps were kept has none."""
+        self.__dict__.update({"color": None, **state})
+
+    def observe(self, height: np.ndarray, color: np.ndarray | None = None) -> None:
+        """The height maps ``(B, S, S)`` (or ``(B, 1, S, S)``, metres) the next actions are chosen on,
+        and their colour maps ``(B, 3, S, S)`` (needed with ``push_candidates``)."""
         height = np.asarray(height, dtype=np.float32).reshape(-1, *self.memory.shape[2:])
         if len(self.state[0]) != len(height):
             self.state = self.memory.initial_state(len(height))
         self.memory._observe_all(self.state, height)
         self.state[1][:] = height
+        self.color = None if color is None else np.asarray(color)
 
     def choose(self, q: np.ndarray) -> np.ndarray:
         """Greedy actions ``(B,)`` from Q maps ``(B, P, R, S, S)``: the highest not masked."""
-        return self.memory._best_all(np.asarray(q).reshape(-1, *self.memory.shape), self.state[0], self.state[3])
+        return self.memory._best_all(np.asarray(q).reshape(-1, *self.memory.shape), self.state[0], self.state[3],
+                                     self.state[1], self.color)
 
     def acted(self, actions: np.ndarray) -> np.ndarray:
         """Remember ``actions`` ``(B,)`` as taken on the height maps last observed; returns them."""

@@ -3,10 +3,11 @@ each bad value and what is allowed (docs/design.md §8)."""
 
 from __future__ import annotations
 
-__all__ = ["EXPLORATIONS", "LOSSES", "check_learner_options"]
+__all__ = ["EXPLORATIONS", "LOSSES", "MEMORY_PUSHES", "check_learner_options"]
 
 EXPLORATIONS = ("primitive", "uniform", "object", "beside", "shear")
 LOSSES = ("huber", "mse")
+MEMORY_PUSHES = ("best", "shear")
 
 
 def _is_count(value: object) -> bool:
@@ -14,7 +15,7 @@ def _is_count(value: object) -> bool:
 
 
 def check_learner_options(exploration: str, loss: str, grasp_first: int, surprise_replay: bool, train_on_newest: bool,
-                          overlap_env_step: bool | str, training_memory: int | None) -> None:
+                          overlap_env_step: bool | str, training_memory: int | None, memory_pushes: str = "best") -> None:
     """Raise for a value PushGraspDQN does not take (its docstring says what each means)."""
     if exploration not in EXPLORATIONS:
         raise ValueError(f"unknown exploration {exploration!r}; allowed: {', '.join(EXPLORATIONS)}")
@@ -33,3 +34,5 @@ def check_learner_options(exploration: str, loss: str, grasp_first: int, surpris
     if training_memory is not None and exploration == "uniform":
         raise ValueError("training_memory needs exploration 'object', 'beside', 'shear' or 'primitive' (SB3's uniform draw "
                          "acts without it)")
+    if memory_pushes not in MEMORY_PUSHES:
+        raise ValueError(f"unknown memory_pushes {memory_pushes!r}; allowed: {', '.join(MEMORY_PUSHES)}")

@@ -257,3 +257,54 @@ def test_shear_exploration_reads_the_colour_map_and_falls_back_beside_a_lone_obj
     with pytest.raises(ValueError, match="'shear' exploration needs the colour heightmap"):
         explore_at_objects(heights[0], model.codec, lambda: 0, "shear")
     env.close()
+
+
+def test_the_memorys_push_after_refused_grasps_is_the_best_untried_shear_push():
+    from sb3_pushgrasp.exploration import ShearPushes, shear_candidates
+    from sb3_pushgrasp.failure_memory import FailureMemory
+
+    height = np.zeros((SIZE, SIZE), np.float32)
+    height[30:70, 40:46] = height[30:70, 46:52] = 0.025  # two bars side by side, along the rows
+    color = painted(height, (30, 40, 40, 6, (200, 40, 40)), (30, 46, 40, 6, (40, 40, 200)))
+    pushes = ShearPushes(ROTATIONS, RESOLUTION)
+    flat = pushes(height[None], color)
+    assert sorted(flat.tolist()) == sorted(r * SIZE * SIZE + p for r, p in shear_candidates(height, color, ROTATIONS,
+                                                                                          RESOLUTION))
+    shape = (2, ROTATIONS, SIZE, SIZE)
+    q = np.random.default_rng(2).uniform(0.0, 0.5, shape)
+    q[1] += 1.0  # every grasp above every push
+    q[0, 0, 5, 5] = 0.95  # the best push, at no boundary
+    ranked = flat[np.argsort(-q[0].reshape(-1)[flat])]  # the candidates, best first
+    memory = FailureMemory(shape, RESOLUTION, push_after=2, push_candidates=pushes)
+    grasps = [memory.choose(q, height, color) for _ in range(2)]
+    assert all(np.unravel_index(g, shape)[0] == 1 for g in grasps)  # two grasps, refused
+    chosen = [memory.choose(q, height, color) for _ in range(len(flat))]
+    assert chosen == ranked.tolist()  # then the shear pushes, best first, none twice
+    assert memory.choose(q, height, color) == np.ravel_multi_index((0, 0, 5, 5), shape)  # none left: any push
+    with pytest.raises(ValueError, match="push_candidates needs the observation's colour map"):
+        FailureMemory(shape, RESOLUTION, push_after=2, push_candidates=pushes).choose(q, height)
+
+
+def test_a_dqn_with_shear_memory_pushes_takes_them_in_training_and_when_deployed(tmp_path):
+    from fake_env import BlockGraspEnv
+
+    from sb3_pushgrasp import PushGraspDQN
+    from sb3_pushgrasp.experiments.failure_memory import GreedyActor
+
+    env = BlockGraspEnv(32, 4, block=6, end_on_failure=False)
+    kwargs = dict(seed=0, policy_kwargs=dict(num_rotations=4, backbone="small"), exploration="beside")
+    model = PushGraspDQN("PushGraspPolicy", env, training_memory=2, memory_pushes="shear", **kwargs)
+    model.exploration_rate = 0.0
+    model.predict(env.reset(seed=0)[0])  # a training step's choice: through the training memory
+    assert model._memory.memory.push_candidates == model._memory_push_candidates() is not None
+    model.save(tmp_path / "model.zip")
+    loaded = PushGraspDQN.load(tmp_path / "model.zip", env=env)
+    assert loaded.memory_pushes == "shear" and GreedyActor(loaded, env, memory=False).pushes == "shear"
+    obs, _ = env.reset(seed=0)
+    state = None
+    for _ in range(4):  # a lone block: no boundary to shear, so the rule's pushes are any push
+        action, state = loaded.predict(obs, state, deterministic=True)
+    assert state[3][0] >= 2 and loaded.codec.decode(int(action)).primitive == "push"
+    assert PushGraspDQN("PushGraspPolicy", env, training_memory=2, **kwargs)._memory_push_candidates() is None
+    with pytest.raises(ValueError, match="unknown memory_pushes 'edge'; allowed: best, shear"):
+        PushGraspDQN("PushGraspPolicy", env, training_memory=2, memory_pushes="edge", **kwargs)

@@ -129,6 +129,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--push-after-failed-grasps", type=int, metavar="K",
                           help="after K grasps in a row that changed nothing, the best untried push (not the "
                                "protocol: recorded in the JSON, never reused by the sweep; default: off)")
+    evaluate.add_argument("--memory-pushes", choices=("best", "shear"),
+                          help="which push that rule takes: the best untried one anywhere, or among the "
+                               "boundary-shear pushes (recorded in the JSON; default: the model's, else best)")
     evaluate.set_defaults(handler=handlers.evaluate_command)
 
     general = command("generalization", "the paper's Table I: novel shapes in 1U+5K, 3U+3K, 5U+1K")

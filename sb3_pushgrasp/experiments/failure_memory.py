@@ -13,7 +13,9 @@ from typing import Any
 
 import numpy as np
 
+from sb3_pushgrasp.exploration import ShearPushes
 from sb3_pushgrasp.failure_memory import NEIGHBOUR_RADIUS, NEIGHBOUR_ROTATIONS, FailureMemory
+from sb3_pushgrasp.learner_options import MEMORY_PUSHES
 
 __all__ = ["NEIGHBOUR_RADIUS", "NEIGHBOUR_ROTATIONS", "FailureMemory", "GreedyActor"]
 
@@ -27,16 +29,24 @@ class GreedyActor:
         heightmap grid sizes the neighbourhood.
     :param push_after: the memory's ``push_after``; None (the protocol): the push rule the model
         trained with (``PushGraspDQN(training_memory=N)``), else off.
+    :param pushes: which push that rule takes, ``"best"`` or ``"shear"`` (``PushGraspDQN``'s
+        ``memory_pushes``); None (the protocol): the model's, else ``"best"``.
     """
 
-    def __init__(self, model: Any, env: Any, memory: bool = True, push_after: int | None = None) -> None:
+    def __init__(self, model: Any, env: Any, memory: bool = True, push_after: int | None = None,
+                 pushes: str | None = None) -> None:
         self.model = model
         self.memory: FailureMemory | None = None
         push_after = push_after if push_after is not None else getattr(model, "training_memory", None) or None
+        pushes = pushes if pushes is not None else getattr(model, "memory_pushes", "best")
+        if pushes not in MEMORY_PUSHES:
+            raise ValueError(f"unknown memory pushes {pushes!r}; allowed: {', '.join(MEMORY_PUSHES)}")
+        self.pushes = pushes
         if memory:
             grid, net = env.unwrapped.world.grid, model.policy.q_net
+            candidates = ShearPushes(net.num_rotations, grid.resolution) if pushes == "shear" else None
             self.memory = FailureMemory((net.num_primitives, net.num_rotations, grid.size, grid.size), grid.resolution,
-                                        push_after)
+                                        push_after, candidates)
 
     def reset(self) -> None:
         if self.memory is not None:
@@ -46,4 +56,5 @@ class GreedyActor:
         if self.memory is None:
             action, _ = self.model.predict(observation, deterministic=True)  # no state: the plain argmax
             return int(action)
-        return self.memory.choose(self.model.policy.q_maps(observation), observation["height"])
+        color = observation["color"] if self.pushes == "shear" else None
+        return self.memory.choose(self.model.policy.q_maps(observation), observation["height"], color)
