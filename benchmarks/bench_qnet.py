@@ -210,9 +210,14 @@ def bench_flops(profile: str, repeats: int, batch_size: int, peak_gflops: float 
         with torch.inference_mode():
             return net(obs)
 
+    model.policy.set_training_mode(True)
+    batch = model._sample(batch_size)
+    targets = model._targets(batch)
     parts = {"full inference (1 observation)": inference,
              f"train step (batch {batch_size}, {batch_size} next-state values computed)":
-                 partial(train_without_reuse, model, batch_size)}
+                 partial(train_without_reuse, model, batch_size),
+             f"gradient step alone (batch {batch_size}: next_values='acted' adds one full inference an action)":
+                 partial(model._gradient_step, batch, targets)}
     for label, function in parts.items():
         flops = counted_flops(function)
         seconds = median_seconds(function, repeats)

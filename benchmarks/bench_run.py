@@ -67,6 +67,11 @@ class Timers:
         self.starts.append(now)
 
 
+def algorithm_overrides(args: argparse.Namespace) -> dict[str, Any]:
+    overrides: dict[str, Any] = {} if args.next_values == "config" else {"next_values": args.next_values}
+    return {**overrides, "overlap_env_step": False} if args.no_overlap else overrides
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env", default=METHOD_ENV_ID)
@@ -76,6 +81,7 @@ def main() -> None:
     parser.add_argument("--env-process", action="store_true", help="as the README's main command runs it")
     parser.add_argument("--next-values", choices=("config", "target", "acted"), default="config",
                         help="PushGraspDQN's next_values (default: the config's)")
+    parser.add_argument("--no-overlap", action="store_true", help="overlap_env_step=False: nothing done while the env steps")
     args = parser.parse_args()
     keep_heap()  # as the commands do
     profile = resolve_profile(args.profile)
@@ -101,14 +107,14 @@ def main() -> None:
     try:
         train(args.env, profile=profile, timesteps=args.actions, log_dir=folder, env_process=args.env_process,
               progress_seconds=None, verbose=0,
-              algorithm_overrides=None if args.next_values == "config" else {"next_values": args.next_values})
+              algorithm_overrides=algorithm_overrides(args))
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     wall = time.perf_counter() - start
     measured = timers.per_action[warm_up:]
     seconds = sum(a["total"] for a in measured) / len(measured)
     print(f"{args.env}, {profile} profile{', env in a worker process' if args.env_process else ''}, "
-          f"next_values {args.next_values}: "
+          f"next_values {args.next_values}{', no overlap' if args.no_overlap else ''}: "
           f"{args.actions} actions in {wall:.0f} s of wall time (start-up and model.zip included)")
     print(f"actions {warm_up + 1}..{args.actions} (after the warm-up): {seconds:.3f} s an action, "
           f"{args.scale_to} actions at that rate: {args.scale_to * seconds / 60:.1f} min")

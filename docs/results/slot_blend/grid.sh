@@ -6,8 +6,10 @@
 #   memory   PushGraspGain-v0 with memory.yml (training_memory 2), into runs/slot_blend_memory
 #   shear    PushGraspGain-v0 with shear.yml (memory.yml exploring with boundary-shear pushes),
 #            into runs/slot_blend_shear
+#   shearpush PushGraspGain-v0 with shear_push.yml (memory.yml whose memory push is the best untried
+#            boundary-shear push), into runs/slot_blend_shear_push
 # SEEDS (default 0 1 2) picks the seeds. After each sweep the runs' small files are copied here
-# (<env id>/seed_<s>, memory/<env id>/seed_<s>, shear/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
+# (<env id>/seed_<s>, memory/, shear/, shear_push/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
 # evaluations are reused, checkpointed runs resumed. From the repository root:
 #   SEEDS="0" nohup nice -n 5 docs/results/slot_blend/grid.sh memory > runs/slot_blend.log 2>&1 &
 cd "$(dirname "$0")/../../.."
@@ -33,7 +35,10 @@ stage() {  # STAGE SEED: one sweep
         shear) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/shear.yml $SCENES --num-cpus 2 \
                   --cpus-per-run 2 --log-dir runs/slot_blend_shear --methods PushGraspGain-v0 --seeds "$2" &&
                collect runs/slot_blend_shear $HERE/shear ;;
-        *) echo "unknown stage $1 (allowed: base, memory, shear)"; exit 2 ;;
+        shearpush) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/shear_push.yml $SCENES --num-cpus 2 \
+                  --cpus-per-run 2 --log-dir runs/slot_blend_shear_push --methods PushGraspGain-v0 --seeds "$2" &&
+               collect runs/slot_blend_shear_push $HERE/shear_push ;;
+        *) echo "unknown stage $1 (allowed: base, memory, shear, shearpush)"; exit 2 ;;
     esac
 }
 for seed in ${SEEDS:-0 1 2}; do
