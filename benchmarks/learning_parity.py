@@ -1,7 +1,8 @@
 """Does a cheaper learning rule learn as well? Issue 48's test: the runs of one env id in two results
 folders (a changed rule and the exact one, each laid out as the sweep leaves it), compared family
 by family and on final rolling training success: the changed rule's IQM over its seeds against the
-exact rule's IQM and 95 % interval, and the probability that a run of the one beats a run of the other.
+exact rule's IQM and 95 % interval (inside, above or below it), and the probability that a run of
+the one beats a run of the other.
 
     .venv/bin/python benchmarks/learning_parity.py docs/results/acted docs/results/blend
 """
@@ -36,11 +37,13 @@ def final_rolling(folder: str, env_id: str) -> np.ndarray:
 
 
 def row(label: str, new: np.ndarray, ref: np.ndarray) -> str:
-    """A Markdown row: the new rule's IQM [CI], the reference's, whether the one lies in the other's interval."""
+    """A Markdown row: the new rule's IQM [CI], the reference's, and where the one lies against the
+    other's interval: inside, above or below (by how many points)."""
     estimates = interval_estimates({"new": new, "ref": ref})
-    inside = estimates["ref"][1] <= estimates["new"][0] <= estimates["ref"][2]
-    return (f"| {label} | {format_interval(estimates['new'])} | {format_interval(estimates['ref'])} | "
-            f"{'yes' if inside else 'no'} |")
+    value, low, high = estimates["new"][0], estimates["ref"][1], estimates["ref"][2]
+    where = "inside" if low <= value <= high else \
+        f"above by {100 * (value - high):.1f} points" if value > high else f"below by {100 * (low - value):.1f} points"
+    return f"| {label} | {format_interval(estimates['new'])} | {format_interval(estimates['ref'])} | {where} |"
 
 
 def main() -> None:
@@ -54,7 +57,7 @@ def main() -> None:
     new, ref = family_scores(args.new, args.env, families), family_scores(args.reference, args.env, families)
     print(f"{args.env}: {len(new['grasp_success'])} seeds in {args.new} against {len(ref['grasp_success'])} in "
           f"{args.reference}\n")
-    print("| measure | new rule: IQM [95 % CI] | exact rule | new IQM inside the exact interval |")
+    print("| measure | new rule: IQM [95 % CI] | exact rule | new IQM against the exact interval |")
     print("| --- | --- | --- | --- |")
     print(row("final rolling training success", final_rolling(args.new, args.env), final_rolling(args.reference, args.env)))
     for metric in METRICS:

@@ -33,11 +33,14 @@ PushGraspSingleReward-v0: *fast
 # The project's method (docs/design.md §6a): pushes paid only for a gain in graspability, and a push
 # that gained nothing learnt with no future value; gamma 0.5 (VPG's). Exploration "beside": the
 # pilot's design C (issue 28), chosen on training-time figures over 2 seeds; one training scene in
-# four packed: aid F, kept by the pilot's rule over 2 seeds (docs/results.md).
+# four packed: aid F, kept by the pilot's rule over 2 seeds (docs/results.md). Next-state values
+# stored when first computed (next_values: acted, VPG's labels, docs/design.md §8): as good over 3
+# seeds as the exact targets, at a quarter of the arithmetic (docs/results/acted).
 PushGraspGain-v0:
   <<: *fast
   gamma: 0.5
   exploration: beside
+  next_values: acted
   env_kwargs:
     heightmap_size: 112
     camera_image_size: [320, 240]
