@@ -94,8 +94,8 @@ def test_rl_zoo_dqn_sampler_net_arch_is_rejected_clearly():
 def test_the_results_configs_are_the_zoo_configs_with_precision_pinned():
     """The grids train what the fast zoo config trains, in fp32: the paper's methods as the zoo's
     (franka_hand/fast_fp32.yml; blend_fp32.yml the same on the blend of scenes), the project's
-    method as the zoo's (C + F: blend_fp32.yml, the pilot's packed_blend.yml); franka_hand's entry
-    for it is design C, the pilot's beside.yml."""
+    method as blend_fp32.yml's (C + F, the pilot's packed_blend.yml) with next_values acted (acted.yml);
+    franka_hand's entry for it is design C, the pilot's beside.yml."""
     from pathlib import Path
 
     results = Path(__file__).resolve().parents[1] / "docs" / "results"
@@ -110,6 +110,8 @@ def test_the_results_configs_are_the_zoo_configs_with_precision_pinned():
         assert grid[env_id] == pinned[env_id], env_id
         assert blend[env_id] == on_blend(pinned[env_id]), env_id
     method = "PushGraspGain-v0"
-    assert blend[method] == pinned[method] == read("pilot_gain/packed_blend.yml")[method]
-    assert pinned[method] == on_blend(grid[method])
+    # The zoo's method since issue 48: the blend grid's with stored next-state values (docs/results/acted).
+    assert pinned[method] == read("acted/acted.yml")[method] == {**blend[method], "next_values": "acted"}
+    assert blend[method] == read("pilot_gain/packed_blend.yml")[method]
+    assert blend[method] == on_blend(grid[method])
     assert grid[method] == read("pilot_gain/beside.yml")[method]
