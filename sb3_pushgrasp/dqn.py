@@ -291,7 +291,7 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
             shape = (net.num_primitives, codec.num_rotations, codec.height, codec.width)
             self._memory = self._memory or TrainingMemory(shape, self.training_memory, heightmap_resolution(self.env),
                                                           self._memory_push_candidates())
-            self._memory.observe(heights, observation["color"] if self.memory_pushes == "shear" else None)
+            self._memory.observe(heights, observation["color"])  # the memory reads it where its pushes need it
         if self.exploration in ("object", "beside", "shear"):
             actions = self._greedy(obs_tensor, observation) if not explore.all() else np.zeros(batch, dtype=np.int64)
             resolution = heightmap_resolution(self.env) if self.exploration != "object" and explore.any() else None
@@ -329,7 +329,7 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
 
     def _q_now(self, obs_tensor: dict[str, torch.Tensor], observation: dict[str, np.ndarray]) -> torch.Tensor:
         """Q ``(B, A)`` of ``observation``: those the train step just computed for it (``next_values="acted"``), else now."""
-        q = self._take_stashed_maps(observation) if self._stashed_maps is not None else None
+        q = self._take_stashed_maps(observation)
         if q is None:
             self._apply_pending_step()  # the weights as without the overlap
             with torch.no_grad():

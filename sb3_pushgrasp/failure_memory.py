@@ -14,7 +14,7 @@ With ``push_after`` (opt-in; None, the protocol's default, leaves it off), a sce
 that many grasps in a row without changing gets the best push not yet tried instead of another
 grasp: a controller that failed to close on the same group twice moves it. With
 ``push_candidates`` (a function of the height and colour maps, such as the boundary-shear pushes
-of :func:`sb3_pushgrasp.exploration.shear_push_actions`) that push is the best untried one among
+of :class:`sb3_pushgrasp.exploration.ShearPushes`) that push is the best untried one among
 the candidates, the best untried push anywhere where none is left.
 
 Its state is four arrays with one row per env (:data:`MemoryState`), so it rides in SB3's

@@ -3,7 +3,7 @@ each bad value and what is allowed (docs/design.md §8)."""
 
 from __future__ import annotations
 
-__all__ = ["EXPLORATIONS", "LOSSES", "MEMORY_PUSHES", "check_learner_options"]
+__all__ = ["EXPLORATIONS", "LOSSES", "MEMORY_PUSHES", "check_learner_options", "check_memory_pushes"]
 
 EXPLORATIONS = ("primitive", "uniform", "object", "beside", "shear")
 LOSSES = ("huber", "mse")
@@ -34,5 +34,10 @@ def check_learner_options(exploration: str, loss: str, grasp_first: int, surpris
     if training_memory is not None and exploration == "uniform":
         raise ValueError("training_memory needs exploration 'object', 'beside', 'shear' or 'primitive' (SB3's uniform draw "
                          "acts without it)")
+    check_memory_pushes(memory_pushes)
+
+
+def check_memory_pushes(memory_pushes: str) -> None:
+    """Raise for a ``memory_pushes`` (PushGraspDQN's, GreedyActor's ``pushes``) that is not one of :data:`MEMORY_PUSHES`."""
     if memory_pushes not in MEMORY_PUSHES:
         raise ValueError(f"unknown memory_pushes {memory_pushes!r}; allowed: {', '.join(MEMORY_PUSHES)}")

@@ -115,7 +115,7 @@ class NextValues:
         buffer = self.replay_buffer
         slots, envs = self._batch_slots
         bootstrapped = (replay_data.dones.reshape(-1) == 0).cpu().numpy()
-        stored = buffer.acted_values[slots, envs].astype(np.float32)
+        stored = buffer.acted_values[slots, envs]  # a copy: rows are filled in below
         missing = bootstrapped & np.isnan(stored)
         self.target_values_reused += int((bootstrapped & ~missing).sum())
         for row in np.nonzero(missing)[0]:

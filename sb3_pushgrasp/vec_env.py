@@ -76,8 +76,9 @@ class EnvStepOverlap:
 
     def collect_rollouts(self, env: VecEnv, callback: Any, train_freq: TrainFreq, replay_buffer: Any,
                          action_noise: Any = None, learning_starts: int = 0, log_interval: int | None = None) -> Any:
-        self._defer_gradient_step = self.next_values == "acted" and self._overlaps(env, train_freq)
-        if self._overlaps(env, train_freq):
+        overlaps = self._overlaps(env, train_freq)
+        self._defer_gradient_step = overlaps and self.next_values == "acted"
+        if overlaps:
             env = BeforeStepWait(env, self._step_beside_env if self.next_values == "acted" else self._prefetch_next_batch)
         return super().collect_rollouts(env, callback, train_freq, replay_buffer, action_noise, learning_starts,  # type: ignore[misc]
                                         log_interval)

@@ -15,7 +15,7 @@ import numpy as np
 
 from sb3_pushgrasp.exploration import ShearPushes
 from sb3_pushgrasp.failure_memory import NEIGHBOUR_RADIUS, NEIGHBOUR_ROTATIONS, FailureMemory
-from sb3_pushgrasp.learner_options import MEMORY_PUSHES
+from sb3_pushgrasp.learner_options import check_memory_pushes
 
 __all__ = ["NEIGHBOUR_RADIUS", "NEIGHBOUR_ROTATIONS", "FailureMemory", "GreedyActor"]
 
@@ -38,13 +38,11 @@ class GreedyActor:
         self.model = model
         self.memory: FailureMemory | None = None
         push_after = push_after if push_after is not None else getattr(model, "training_memory", None) or None
-        pushes = pushes if pushes is not None else getattr(model, "memory_pushes", "best")
-        if pushes not in MEMORY_PUSHES:
-            raise ValueError(f"unknown memory pushes {pushes!r}; allowed: {', '.join(MEMORY_PUSHES)}")
-        self.pushes = pushes
+        self.pushes = pushes if pushes is not None else getattr(model, "memory_pushes", "best")
+        check_memory_pushes(self.pushes)
         if memory:
             grid, net = env.unwrapped.world.grid, model.policy.q_net
-            candidates = ShearPushes(net.num_rotations, grid.resolution) if pushes == "shear" else None
+            candidates = ShearPushes(net.num_rotations, grid.resolution) if self.pushes == "shear" else None
             self.memory = FailureMemory((net.num_primitives, net.num_rotations, grid.size, grid.size), grid.resolution,
                                         push_after, candidates)
 
@@ -56,5 +54,4 @@ class GreedyActor:
         if self.memory is None:
             action, _ = self.model.predict(observation, deterministic=True)  # no state: the plain argmax
             return int(action)
-        color = observation["color"] if self.pushes == "shear" else None
-        return self.memory.choose(self.model.policy.q_maps(observation), observation["height"], color)
+        return self.memory.choose(self.model.policy.q_maps(observation), observation["height"], observation["color"])
