@@ -7,7 +7,8 @@
 #   shear    PushGraspGain-v0 with shear.yml (memory.yml exploring with boundary-shear pushes),
 #            into runs/slot_blend_shear
 #   shearpush PushGraspGain-v0 with shear_push.yml (memory.yml whose memory push is the best untried
-#            boundary-shear push), into runs/slot_blend_shear_push
+#            boundary-shear push, next-state values stored), into runs/slot_blend_shear_push; all of
+#            SEEDS in one sweep, two runs side by side on one core each
 # SEEDS (default 0 1 2) picks the seeds. After each sweep the runs' small files are copied here
 # (<env id>/seed_<s>, memory/, shear/, shear_push/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
 # evaluations are reused, checkpointed runs resumed. From the repository root:
@@ -36,13 +37,14 @@ stage() {  # STAGE SEED: one sweep
                   --cpus-per-run 2 --log-dir runs/slot_blend_shear --methods PushGraspGain-v0 --seeds "$2" &&
                collect runs/slot_blend_shear $HERE/shear ;;
         shearpush) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/shear_push.yml $SCENES --num-cpus 2 \
-                  --cpus-per-run 2 --log-dir runs/slot_blend_shear_push --methods PushGraspGain-v0 --seeds "$2" &&
+                  --cpus-per-run 1 --log-dir runs/slot_blend_shear_push --methods PushGraspGain-v0 --seeds $2 &&
                collect runs/slot_blend_shear_push $HERE/shear_push ;;
         *) echo "unknown stage $1 (allowed: base, memory, shear, shearpush)"; exit 2 ;;
     esac
 }
-for seed in ${SEEDS:-0 1 2}; do
-    for name in "${@:-base memory}"; do
-        for s in $name; do stage "$s" "$seed"; done
+for name in "${@:-base memory}"; do
+    for s in $name; do
+        if [ "$s" = shearpush ]; then stage shearpush "${SEEDS:-0 1 2}"; continue; fi
+        for seed in ${SEEDS:-0 1 2}; do stage "$s" "$seed"; done
     done
 done

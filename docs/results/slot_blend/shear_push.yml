@@ -4,7 +4,8 @@
 # pushed along their boundary from beyond its end; any push where none is left), in training and
 # when deployed. The base run's model with this rule at deployment only cleared 3 of 24 slot
 # episodes (benchmarks/slot_diagnosis.py shear-rule), its own protocol 1. Passed by grid.sh (stage
-# shearpush).
+# shearpush). Next-state values stored when first computed (next_values: acted, as the main job's
+# config: as good as the exact targets over 3 seeds, docs/results/acted, at about half the time).
 PushGraspGain-v0:
   n_timesteps: 3000
   policy: PushGraspPolicy
@@ -33,3 +34,4 @@ PushGraspGain-v0:
   exploration: beside
   training_memory: 2
   memory_pushes: shear
+  next_values: acted
