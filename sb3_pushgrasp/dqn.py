@@ -13,7 +13,7 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer, sample_newest_first
-from sb3_pushgrasp.exploration import ShearPushes, explore_at_objects, heightmap_resolution
+from sb3_pushgrasp.exploration import COLOR_RULES, PUSH_RULES, ShearPushes, explore_at_objects, heightmap_resolution
 from sb3_pushgrasp.failure_memory import TrainingMemory, predict_with_memory
 from sb3_pushgrasp.files import SafeModelFiles
 from sb3_pushgrasp.learner_options import EXPLORATIONS, LOSSES, check_learner_options
@@ -36,7 +36,8 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
     :param exploration: what an eps step does (docs/design.md §8). ``"object"`` (default): a random
         primitive and rotation at a random occupied pixel; ``"beside"``: grasps so, pushes from the
         table beside an object towards it; ``"shear"``: pushes along touching objects' boundary, else as
-        ``"beside"``; ``"primitive"`` (VPG's): a random primitive, then its best pixel and rotation;
+        ``"beside"``; ``"access"``: pushes as ``"shear"``, grasps where the open pads land on free space;
+        ``"primitive"`` (VPG's): a random primitive, then its best pixel and rotation;
         ``"uniform"`` (SB3's). The warm-up before ``learning_starts`` explores so too.
     :param double_q: choose the next action with the online network, value it with the target one.
     :param loss: ``"huber"`` (SB3's) or ``"mse"`` (the paper's eq. 4).
@@ -292,10 +293,10 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
             self._memory = self._memory or TrainingMemory(shape, self.training_memory, heightmap_resolution(self.env),
                                                           self._memory_push_candidates())
             self._memory.observe(heights, observation["color"])  # the memory reads it where its pushes need it
-        if self.exploration in ("object", "beside", "shear"):
+        if self.exploration in ("object", *PUSH_RULES):
             actions = self._greedy(obs_tensor, observation) if not explore.all() else np.zeros(batch, dtype=np.int64)
             resolution = heightmap_resolution(self.env) if self.exploration != "object" and explore.any() else None
-            colors = observation["color"] if self.exploration == "shear" else [None] * batch
+            colors = observation["color"] if self.exploration in COLOR_RULES else [None] * batch
             for b in np.nonzero(explore)[0]:
                 actions[b] = explore_at_objects(heights[b], codec, self._explored_primitive, self.exploration,
                                                 resolution, colors[b])

@@ -9,7 +9,10 @@ pixel starts on top of the object and mostly passes over it: in ``benchmarks/pus
 ``"shear"``: grasps as ``"object"``; a push is Danielczuk et al. 2018's boundary shear where an
 object touches another (:func:`push_shear`), else the ``"beside"`` push. On slot scenes a bar could
 be grasped after 11 of 32 such pushes, after 2 of 32 ``"beside"`` pushes (``benchmarks/push_access.py``);
-the project's reward paid 10 of the 11.
+the project's reward paid 10 of the 11. ``"access"``: pushes as ``"shear"``; a grasp is drawn among
+the (rotation, pixel) pairs where both open pads would land on free space (:func:`grasp_access`, the
+pad test of :mod:`~sb3_pushgrasp.vision.graspability`), else as ``"object"``: Dex-Net's sampling of
+grasps where the gripper fits, so that exploring grasps meet objects a push has just freed.
 """
 
 from __future__ import annotations
@@ -23,14 +26,17 @@ from scipy.ndimage import distance_transform_edt
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_pushgrasp.actions import ActionCodec
+from sb3_pushgrasp.vision.graspability import graspable_pairs
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, HeightmapGrid
 from sb3_pushgrasp.vision.segments import label_segments
 
-__all__ = ["BESIDE", "TOUCHING", "ShearPushes", "explore_at_objects", "exploring_push", "heightmap_resolution",
-           "push_beside", "push_shear", "shear_candidates"]
+__all__ = ["BESIDE", "PUSH_RULES", "TOUCHING", "ShearPushes", "explore_at_objects", "exploring_push", "grasp_access",
+           "heightmap_resolution", "push_beside", "push_shear", "shear_candidates"]
 
 BESIDE = (0.016, 0.032)  # metres from the nearest object where a "beside" push starts
 TOUCHING = 0.01  # metres between two segments that a "shear" push separates, at most
+PUSH_RULES = {"beside": "beside", "shear": "shear", "access": "shear"}  # exploration -> its push rule
+COLOR_RULES = ("shear", "access")  # explorations that read the colour map
 
 
 def push_beside(height: np.ndarray, num_rotations: int, resolution: float | None = None) -> tuple[int, int] | None:
@@ -156,18 +162,32 @@ def heightmap_resolution(env: VecEnv | None) -> float | None:
     return float(env.get_attr("heightmap_resolution", [0])[0])
 
 
+def grasp_access(height: np.ndarray, num_rotations: int, resolution: float | None = None) -> tuple[int, int] | None:
+    """``(rotation, flat pixel)`` of a grasp drawn at random among the pairs of ``height`` ``(S, S)``
+    (metres) where the open hand's pads land on free space (``graspable_pairs``, ``resolution``
+    metres a pixel, the default workspace's where None); None where there is no such pair."""
+    resolution = resolution or HeightmapGrid(DEFAULT_BOUNDS, height.shape[-1]).resolution
+    rotations, rows, cols = np.nonzero(graspable_pairs(height, resolution, num_rotations))
+    if len(rotations) == 0:
+        return None
+    k = np.random.randint(len(rotations))
+    return int(rotations[k]), int(rows[k] * height.shape[1] + cols[k])
+
+
 def explore_at_objects(height: np.ndarray, codec: ActionCodec, draw_primitive: Callable[[], int],
                        rule: str = "object", resolution: float | None = None, color: np.ndarray | None = None) -> int:
     """One exploring flat action for a height map ``(S, S)`` by ``rule``: ``"object"``, ``"beside"``
-    (:func:`push_beside`, ``resolution`` metres a pixel) or ``"shear"`` (:func:`push_shear` with the
-    ``color`` ``(3, S, S)``, else :func:`push_beside`): :func:`exploring_push`."""
+    (:func:`push_beside`, ``resolution`` metres a pixel), ``"shear"`` (:func:`push_shear` with the
+    ``color`` ``(3, S, S)``, else :func:`push_beside`) or ``"access"`` (pushes as ``"shear"``, grasps
+    by :func:`grasp_access`, else as ``"object"``)."""
     flat = height.reshape(-1)
-    if rule in ("beside", "shear"):
+    if rule in PUSH_RULES:
         primitive = draw_primitive()
         is_push = codec.primitives[primitive] == "push"
-        push = exploring_push(height, codec.num_rotations, rule, resolution, color) if is_push else None
-        if push is not None:
-            return int(codec.join(primitive, *push))
+        chosen = (exploring_push(height, codec.num_rotations, PUSH_RULES[rule], resolution, color) if is_push
+                  else grasp_access(height, codec.num_rotations, resolution) if rule == "access" else None)
+        if chosen is not None:
+            return int(codec.join(primitive, *chosen))
     occupied = np.nonzero(flat > OCCUPIED_HEIGHT)[0]
     pixel = np.random.choice(occupied) if len(occupied) else np.random.randint(codec.pixels)
     if rule == "object":

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 __all__ = ["EXPLORATIONS", "LOSSES", "MEMORY_PUSHES", "check_learner_options", "check_memory_pushes"]
 
-EXPLORATIONS = ("primitive", "uniform", "object", "beside", "shear")
+EXPLORATIONS = ("primitive", "uniform", "object", "beside", "shear", "access")
 LOSSES = ("huber", "mse")
 MEMORY_PUSHES = ("best", "shear")
 
@@ -32,8 +32,8 @@ def check_learner_options(exploration: str, loss: str, grasp_first: int, surpris
     if training_memory is not None and not _is_count(training_memory):
         raise ValueError(f"training_memory must be None or a number of refused grasps >= 0, got {training_memory!r}")
     if training_memory is not None and exploration == "uniform":
-        raise ValueError("training_memory needs exploration 'object', 'beside', 'shear' or 'primitive' (SB3's uniform draw "
-                         "acts without it)")
+        raise ValueError("training_memory needs exploration 'object', 'beside', 'shear', 'access' or 'primitive' "
+                         "(SB3's uniform draw acts without it)")
     check_memory_pushes(memory_pushes)
 
 

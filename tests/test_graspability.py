@@ -308,3 +308,30 @@ def test_a_dqn_with_shear_memory_pushes_takes_them_in_training_and_when_deployed
     assert PushGraspDQN("PushGraspPolicy", env, training_memory=2, **kwargs)._memory_push_candidates() is None
     with pytest.raises(ValueError, match="unknown memory_pushes 'edge'; allowed: best, shear"):
         PushGraspDQN("PushGraspPolicy", env, training_memory=2, memory_pushes="edge", **kwargs)
+
+
+def test_access_exploration_grasps_where_the_open_pads_land_on_free_space():
+    from sb3_pushgrasp.actions import ActionCodec
+    from sb3_pushgrasp.exploration import explore_at_objects, grasp_access
+    from sb3_pushgrasp.vision.graspability import graspable_pairs
+
+    height = np.zeros((SIZE, SIZE), np.float32)
+    height[30:70, 40:46] = height[30:70, 46:52] = 0.025  # two bars pressed together, 2.4 cm wide in all
+    color = painted(height, (30, 40, 40, 6, (200, 40, 40)), (30, 46, 40, 6, (40, 40, 200)))
+    height[80:86, 20:26] = 0.03  # a lone cube, 2.4 cm: the pads fit around it
+    graspable = graspable_pairs(height, RESOLUTION, ROTATIONS)
+    codec = ActionCodec(("push", "grasp"), ROTATIONS, SIZE, SIZE)
+    np.random.seed(0)
+    for _ in range(30):
+        rotation, pixel = grasp_access(height, ROTATIONS, RESOLUTION)
+        assert graspable[rotation].reshape(-1)[pixel]
+        primitive, rotation, pixel = codec.split(explore_at_objects(height, codec, lambda: 1, "access", RESOLUTION,
+                                                                    color))
+        assert primitive == 1 and graspable[rotation].reshape(-1)[pixel]
+    primitive, rotation, pixel = codec.split(explore_at_objects(height, codec, lambda: 0, "access", RESOLUTION, color))
+    row, col = divmod(int(pixel), SIZE)
+    assert primitive == 0 and height[row, col] == 0 and 40 <= col < 52  # pushes as "shear": beyond a bar's end
+    empty = np.zeros((SIZE, SIZE), np.float32)  # nothing on the table: no pair where the pads land beside an object
+    assert grasp_access(empty, ROTATIONS, RESOLUTION) is None
+    primitive, rotation, pixel = codec.split(explore_at_objects(empty, codec, lambda: 1, "access", RESOLUTION, color))
+    assert primitive == 1 and 0 <= rotation < ROTATIONS and 0 <= pixel < SIZE * SIZE  # the "object" rule's draw

@@ -9,8 +9,11 @@
 #   shearpush PushGraspGain-v0 with shear_push.yml (memory.yml whose memory push is the best untried
 #            boundary-shear push, next-state values stored), into runs/slot_blend_shear_push; all of
 #            SEEDS in one sweep, two runs side by side on one core each
+#   access   PushGraspGain-v0 with access.yml (shear_push.yml exploring by rule access: grasps where
+#            the open pads land on free space), into runs/slot_blend_access; as shearpush, all seeds
+#            in one sweep
 # SEEDS (default 0 1 2) picks the seeds. After each sweep the runs' small files are copied here
-# (<env id>/seed_<s>, memory/, shear/, shear_push/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
+# (<env id>/seed_<s>, memory/, shear/, shear_push/, access/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
 # evaluations are reused, checkpointed runs resumed. From the repository root:
 #   SEEDS="0" nohup nice -n 5 docs/results/slot_blend/grid.sh memory > runs/slot_blend.log 2>&1 &
 cd "$(dirname "$0")/../../.."
@@ -39,12 +42,15 @@ stage() {  # STAGE SEED: one sweep
         shearpush) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/shear_push.yml $SCENES --num-cpus 2 \
                   --cpus-per-run 1 --log-dir runs/slot_blend_shear_push --methods PushGraspGain-v0 --seeds $2 &&
                collect runs/slot_blend_shear_push $HERE/shear_push ;;
-        *) echo "unknown stage $1 (allowed: base, memory, shear, shearpush)"; exit 2 ;;
+        access) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/access.yml $SCENES --num-cpus 2 \
+                  --cpus-per-run 1 --log-dir runs/slot_blend_access --methods PushGraspGain-v0 --seeds $2 &&
+               collect runs/slot_blend_access $HERE/access ;;
+        *) echo "unknown stage $1 (allowed: base, memory, shear, shearpush, access)"; exit 2 ;;
     esac
 }
 for name in "${@:-base memory}"; do
     for s in $name; do
-        if [ "$s" = shearpush ]; then stage shearpush "${SEEDS:-0 1 2}"; continue; fi
+        case "$s" in shearpush|access) stage "$s" "${SEEDS:-0 1 2}"; continue ;; esac
         for seed in ${SEEDS:-0 1 2}; do stage "$s" "$seed"; done
     done
 done
