@@ -13,7 +13,7 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
 from sb3_pushgrasp.actions import PRIMITIVE_NAMES, ActionCodec
 from sb3_pushgrasp.buffers import CompactReplayBuffer, sample_newest_first
-from sb3_pushgrasp.exploration import COLOR_RULES, PUSH_RULES, ShearPushes, explore_at_objects, heightmap_resolution
+from sb3_pushgrasp.exploration import COLOR_RULES, PUSH_RULES, explore_at_objects, heightmap_resolution, memory_candidates
 from sb3_pushgrasp.failure_memory import TrainingMemory, predict_with_memory
 from sb3_pushgrasp.files import SafeModelFiles
 from sb3_pushgrasp.learner_options import EXPLORATIONS, LOSSES, check_learner_options
@@ -55,6 +55,9 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
     :param memory_pushes: which push that rule takes, in training and in ``predict``: ``"best"``
         (default) the best untried push anywhere, ``"shear"`` the best untried boundary-shear push
         (``exploration.ShearPushes``), anywhere where none is left.
+    :param memory_grasps: which grasps the memory chooses among, in training and in ``predict``:
+        ``"any"`` (default) every untried one, ``"pads"`` those where both open pads land on free
+        space (``exploration.PadRoomGrasps``) while any is untried.
     :param next_values: the targets' next-state values (:mod:`sb3_pushgrasp.target_values`): ``"target"``
         (default, SB3's: the target network's max at every draw, cached per frame) or ``"acted"``
         (VPG's stored labels: the online network's max when the transition is first trained on, kept;
@@ -99,11 +102,12 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
         surprise_replay: bool = False,
         training_memory: int | None = None,
         memory_pushes: str = "best",
+        memory_grasps: str = "any",
         next_values: str = "target",
         **kwargs: Any,
     ) -> None:
         check_learner_options(exploration, loss, grasp_first, surprise_replay, train_on_newest, overlap_env_step,
-                              training_memory, memory_pushes)
+                              training_memory, memory_pushes, memory_grasps)
         if next_values not in NEXT_VALUES:
             raise ValueError(f"unknown next_values {next_values!r}; allowed: {', '.join(NEXT_VALUES)}")
         if next_values == "acted" and double_q:
@@ -113,7 +117,7 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
         self._defer_gradient_step = False
         self.grasp_first, self.surprise_replay = grasp_first, surprise_replay
         self.training_memory, self._memory = training_memory, cast(TrainingMemory | None, None)
-        self.memory_pushes = memory_pushes
+        self.memory_pushes, self.memory_grasps = memory_pushes, memory_grasps
         self._batch_slots: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         self.overlap_env_step = overlap_env_step
         self._drawn_batch: tuple[int, np.ndarray, np.ndarray] | None = None  # (for step, slots, envs)
@@ -291,7 +295,7 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
         if self.training_memory is not None:
             shape = (net.num_primitives, codec.num_rotations, codec.height, codec.width)
             self._memory = self._memory or TrainingMemory(shape, self.training_memory, heightmap_resolution(self.env),
-                                                          self._memory_push_candidates())
+                                                          *self._memory_candidates())
             self._memory.observe(heights, observation["color"])  # the memory reads it where its pushes need it
         if self.exploration in ("object", *PUSH_RULES):
             actions = self._greedy(obs_tensor, observation) if not explore.all() else np.zeros(batch, dtype=np.int64)
@@ -308,11 +312,11 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
             actions[b] = primitive * per_primitive + int(q[b, primitive].argmax())
         return actions if self._memory is None else self._memory.acted(actions)
 
-    def _memory_push_candidates(self) -> ShearPushes | None:
-        """The failure memory's push candidates by ``memory_pushes`` (None: any push)."""
-        if getattr(self, "memory_pushes", "best") != "shear":  # models saved before the option: "best"
-            return None
-        return ShearPushes(self.q_net.num_rotations, heightmap_resolution(self.env))
+    def _memory_candidates(self) -> tuple[Any, Any]:
+        """The failure memory's push and grasp candidates by ``memory_pushes`` and ``memory_grasps``
+        (``exploration.memory_candidates``; models saved before an option: ``"best"``, ``"any"``)."""
+        return memory_candidates(getattr(self, "memory_pushes", "best"), getattr(self, "memory_grasps", "any"),
+                                 self.q_net.num_rotations, heightmap_resolution(self.env))
 
     def _grasps_only(self) -> bool:
         return self.num_timesteps < self.grasp_first
@@ -350,7 +354,7 @@ class PushGraspDQN(SafeModelFiles, NextValues, EnvStepOverlap, DQN):
         if deterministic:
             return predict_with_memory(self.policy, observation, state, episode_start, heightmap_resolution(self.env),
                                        self.training_memory or None,  # the push rule it trained with, if any
-                                       self._memory_push_candidates())
+                                       *self._memory_candidates())
         if self.exploration == "uniform":
             return super().predict(observation, state, episode_start, deterministic)
         assert isinstance(observation, dict)

@@ -30,8 +30,8 @@ from sb3_pushgrasp.vision.graspability import graspable_pairs
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS, OCCUPIED_HEIGHT, HeightmapGrid
 from sb3_pushgrasp.vision.segments import label_segments
 
-__all__ = ["BESIDE", "PUSH_RULES", "TOUCHING", "ShearPushes", "explore_at_objects", "exploring_push", "grasp_access",
-           "heightmap_resolution", "push_beside", "push_shear", "shear_candidates"]
+__all__ = ["BESIDE", "PUSH_RULES", "TOUCHING", "PadRoomGrasps", "ShearPushes", "explore_at_objects", "exploring_push",
+           "grasp_access", "heightmap_resolution", "memory_candidates", "push_beside", "push_shear", "shear_candidates"]
 
 BESIDE = (0.016, 0.032)  # metres from the nearest object where a "beside" push starts
 TOUCHING = 0.01  # metres between two segments that a "shear" push separates, at most
@@ -139,6 +139,31 @@ class ShearPushes:
         height = np.asarray(height).reshape(np.shape(height)[-2:])
         pairs = shear_candidates(height, np.asarray(color), self.num_rotations, self.resolution)
         return np.array([rotation * height.size + pixel for rotation, pixel in pairs], dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class PadRoomGrasps:
+    """The failure memory's grasp candidates (``FailureMemory(grasp_candidates=PadRoomGrasps(R, m))``):
+    the (rotation, pixel) pairs of a scene where both open pads land on free space (``graspable_pairs``,
+    ``resolution`` metres a pixel, the default workspace's where None)."""
+
+    num_rotations: int
+    resolution: float | None = None
+
+    def __call__(self, height: np.ndarray) -> np.ndarray:
+        """``height`` ``(S, S)`` (or ``(1, S, S)``) metres: ``(R, S, S)`` bool."""
+        height = np.asarray(height).reshape(np.shape(height)[-2:])
+        resolution = self.resolution or HeightmapGrid(DEFAULT_BOUNDS, height.shape[-1]).resolution
+        return graspable_pairs(height, resolution, self.num_rotations)
+
+
+def memory_candidates(pushes: str, grasps: str, num_rotations: int,
+                      resolution: float | None) -> tuple[ShearPushes | None, PadRoomGrasps | None]:
+    """The failure memory's ``(push_candidates, grasp_candidates)`` for ``memory_pushes`` ``pushes``
+    (``"best"``: None, ``"shear"``: :class:`ShearPushes`) and ``memory_grasps`` ``grasps`` (``"any"``:
+    None, ``"pads"``: :class:`PadRoomGrasps`)."""
+    return (ShearPushes(num_rotations, resolution) if pushes == "shear" else None,
+            PadRoomGrasps(num_rotations, resolution) if grasps == "pads" else None)
 
 
 def exploring_push(height: np.ndarray, num_rotations: int, rule: str, resolution: float | None = None,

@@ -15,7 +15,10 @@ that many grasps in a row without changing gets the best push not yet tried inst
 grasp: a controller that failed to close on the same group twice moves it. With
 ``push_candidates`` (a function of the height and colour maps, such as the boundary-shear pushes
 of :class:`sb3_pushgrasp.exploration.ShearPushes`) that push is the best untried one among
-the candidates, the best untried push anywhere where none is left.
+the candidates, the best untried push anywhere where none is left. With ``grasp_candidates`` (a
+function of the height map, such as :class:`sb3_pushgrasp.exploration.PadRoomGrasps`: the pairs
+where both open pads land on free space) a grasp is chosen only among the untried candidates while
+there are any, as a grasp planner checks the open gripper against the scene before it scores grasps.
 
 Its state is four arrays with one row per env (:data:`MemoryState`), so it rides in SB3's
 ``predict(observation, state, episode_start, deterministic=True)`` as a recurrent policy's hidden
@@ -34,8 +37,8 @@ import numpy as np
 from sb3_pushgrasp.vision.change import change_threshold_pixels, changed_pixels
 from sb3_pushgrasp.vision.heightmap import DEFAULT_BOUNDS
 
-__all__ = ["NEIGHBOUR_RADIUS", "NEIGHBOUR_ROTATIONS", "FailureMemory", "MemoryState", "TrainingMemory",
-           "predict_with_memory"]
+__all__ = ["NEIGHBOUR_RADIUS", "NEIGHBOUR_ROTATIONS", "FailureMemory", "GraspCandidates", "MemoryState",
+           "PushCandidates", "TrainingMemory", "predict_with_memory"]
 
 NEIGHBOUR_ROTATIONS = 1  # rotation steps either side of a tried action that are masked with it
 NEIGHBOUR_RADIUS = 0.02  # metres: pixels this close to a tried action's pixel are masked with it
@@ -46,6 +49,8 @@ NEIGHBOUR_RADIUS = 0.02  # metres: pixels this close to a tried action's pixel a
 MemoryState = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 # (height (S, S) metres, colour (3, S, S) uint8) -> flat indices into the push maps (R * S * S).
 PushCandidates = Callable[[np.ndarray, np.ndarray], np.ndarray]
+# height (S, S) metres -> (R, S, S) bool: the grasps that may be chosen.
+GraspCandidates = Callable[[np.ndarray], np.ndarray]
 
 
 class FailureMemory:
@@ -57,16 +62,18 @@ class FailureMemory:
         untried push (primitive 0 of ``("push", "grasp")``); None: off. Needs both primitives.
     :param push_candidates: where given, that push is the best untried one among these candidates
         of the scene (then :meth:`choose` needs the colour map).
+    :param grasp_candidates: where given, grasps only among these candidates of the scene while any
+        is untried (every untried grasp where none is).
     """
 
     def __init__(self, shape: tuple[int, ...], resolution: float | None = None, push_after: int | None = None,
-                 push_candidates: PushCandidates | None = None) -> None:
+                 push_candidates: PushCandidates | None = None, grasp_candidates: GraspCandidates | None = None) -> None:
         if len(shape) != 4 or shape[2] != shape[3] or min(shape) < 1:
             raise ValueError(f"shape must be the Q maps' (P, R, S, S), got {shape!r}")
         if push_after is not None and (push_after < 1 or shape[0] != 2):
             raise ValueError(f"push_after must be None or >= 1 with push and grasp maps (P = 2), got {push_after!r} "
                              f"with P = {shape[0]}")
-        self.push_after, self.push_candidates = push_after, push_candidates
+        self.push_after, self.push_candidates, self.grasp_candidates = push_after, push_candidates, grasp_candidates
         resolution = (DEFAULT_BOUNDS.x[1] - DEFAULT_BOUNDS.x[0]) / shape[2] if resolution is None else resolution
         if not resolution > 0:
             raise ValueError(f"resolution must be positive metres per pixel, got {resolution!r}")
@@ -79,8 +86,9 @@ class FailureMemory:
         self.state = self.initial_state(1)
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickle (a model's training memory); one saved before ``push_candidates`` existed has none."""
-        self.__dict__.update({"push_candidates": None, **state})
+        """Unpickle (a model's training memory); one saved before ``push_candidates`` or
+        ``grasp_candidates`` existed has none."""
+        self.__dict__.update({"push_candidates": None, "grasp_candidates": None, **state})
 
     # -- one env (the evaluation protocol) ----------------------------------------------------------
     @property
@@ -168,7 +176,8 @@ class FailureMemory:
     def _best(self, q: np.ndarray, masked: np.ndarray, refused: int,
               scene: tuple[np.ndarray, np.ndarray | None]) -> int:
         """The highest Q not masked (of all where all are), over pushes only once ``push_after`` grasps
-        were refused: the best untried candidate push of ``scene`` (height, colour) where there are candidates."""
+        were refused: the best untried candidate push of ``scene`` (height, colour) where there are
+        candidates; grasps only among the untried grasp candidates where any is left."""
         if self.push_after is not None and refused >= self.push_after and not masked[0].all():
             if self.push_candidates is not None:
                 candidates = np.asarray(self.push_candidates(*scene), dtype=np.int64)
@@ -176,7 +185,22 @@ class FailureMemory:
                 if len(untried):
                     return int(untried[q[0].reshape(-1)[untried].argmax()])  # push maps come first
             return int(np.where(masked[0], -np.inf, q[0]).argmax())
-        return int(np.where(masked, -np.inf, q).argmax() if not masked.all() else q.argmax())
+        if masked.all():
+            return int(q.argmax())
+        return int(np.where(masked | self._not_candidate_grasps(masked, scene[0]), -np.inf, q).argmax())
+
+    def _not_candidate_grasps(self, masked: np.ndarray, height: np.ndarray) -> np.ndarray | bool:
+        """``(P, R, S, S)`` bool: the untried grasps that are not candidates, where an untried candidate
+        is left (False: no grasp ruled out)."""
+        if self.grasp_candidates is None:
+            return False
+        candidates = np.asarray(self.grasp_candidates(height), dtype=bool)
+        open_grasps = candidates & ~masked[-1]
+        if not open_grasps.any():
+            return False
+        ruled_out = np.zeros_like(masked)
+        ruled_out[-1] = ~candidates
+        return ruled_out
 
     def _observe(self, masked: np.ndarray, last_height: np.ndarray, last_action: int, height: np.ndarray,
                  refused: int) -> int:
@@ -203,18 +227,18 @@ class FailureMemory:
 
 def predict_with_memory(policy: Any, observation: dict[str, np.ndarray], state: MemoryState | None,
                         episode_start: np.ndarray | None, resolution: float | None = None,
-                        push_after: int | None = None,
-                        push_candidates: PushCandidates | None = None) -> tuple[np.ndarray, MemoryState]:
+                        push_after: int | None = None, push_candidates: PushCandidates | None = None,
+                        grasp_candidates: GraspCandidates | None = None) -> tuple[np.ndarray, MemoryState]:
     """SB3's deterministic ``predict`` for a policy with ``q_maps`` (``PushGraspPolicy``), the failure
     memory riding in ``state``: ``(actions, state)``, one action per env (a scalar array for one
     observation without a batch axis). ``state`` None: nothing tried yet (then the action is the
     plain argmax); pass back what it returned, with ``episode_start`` where an episode began.
-    ``push_after``, ``push_candidates``: :class:`FailureMemory`'s (a model trained with
-    ``training_memory`` passes its own)."""
+    ``push_after``, ``push_candidates``, ``grasp_candidates``: :class:`FailureMemory`'s (a model
+    trained with ``training_memory`` passes its own)."""
     vectorized = policy.is_vectorized_observation(observation)
     batch = observation if vectorized else {key: np.asarray(value)[None] for key, value in observation.items()}
     q = policy.q_maps(batch)
-    memory = FailureMemory(q.shape[1:], resolution, push_after, push_candidates)
+    memory = FailureMemory(q.shape[1:], resolution, push_after, push_candidates, grasp_candidates)
     state = memory.initial_state(len(q)) if state is None else state
     actions, state = memory.choose_batch(q, batch["height"], state, episode_start, batch.get("color"))
     return (actions if vectorized else actions[0]), state
@@ -230,11 +254,12 @@ class TrainingMemory:
     :param push_after: :class:`FailureMemory`'s; None (or 0): none.
     :param resolution: metres per heightmap pixel (None: the default workspace's).
     :param push_candidates: :class:`FailureMemory`'s.
+    :param grasp_candidates: :class:`FailureMemory`'s.
     """
 
     def __init__(self, shape: tuple[int, ...], push_after: int | None, resolution: float | None = None,
-                 push_candidates: PushCandidates | None = None) -> None:
-        self.memory = FailureMemory(shape, resolution, push_after or None, push_candidates)
+                 push_candidates: PushCandidates | None = None, grasp_candidates: GraspCandidates | None = None) -> None:
+        self.memory = FailureMemory(shape, resolution, push_after or None, push_candidates, grasp_candidates)
         self.state: MemoryState = self.memory.initial_state(1)
         self.color: np.ndarray | None = None
 

@@ -3,11 +3,12 @@ each bad value and what is allowed (docs/design.md §8)."""
 
 from __future__ import annotations
 
-__all__ = ["EXPLORATIONS", "LOSSES", "MEMORY_PUSHES", "check_learner_options", "check_memory_pushes"]
+__all__ = ["EXPLORATIONS", "LOSSES", "MEMORY_GRASPS", "MEMORY_PUSHES", "check_learner_options", "check_memory_pushes"]
 
 EXPLORATIONS = ("primitive", "uniform", "object", "beside", "shear", "access")
 LOSSES = ("huber", "mse")
 MEMORY_PUSHES = ("best", "shear")
+MEMORY_GRASPS = ("any", "pads")
 
 
 def _is_count(value: object) -> bool:
@@ -15,7 +16,8 @@ def _is_count(value: object) -> bool:
 
 
 def check_learner_options(exploration: str, loss: str, grasp_first: int, surprise_replay: bool, train_on_newest: bool,
-                          overlap_env_step: bool | str, training_memory: int | None, memory_pushes: str = "best") -> None:
+                          overlap_env_step: bool | str, training_memory: int | None, memory_pushes: str = "best",
+                          memory_grasps: str = "any") -> None:
     """Raise for a value PushGraspDQN does not take (its docstring says what each means)."""
     if exploration not in EXPLORATIONS:
         raise ValueError(f"unknown exploration {exploration!r}; allowed: {', '.join(EXPLORATIONS)}")
@@ -34,10 +36,13 @@ def check_learner_options(exploration: str, loss: str, grasp_first: int, surpris
     if training_memory is not None and exploration == "uniform":
         raise ValueError("training_memory needs exploration 'object', 'beside', 'shear', 'access' or 'primitive' "
                          "(SB3's uniform draw acts without it)")
-    check_memory_pushes(memory_pushes)
+    check_memory_pushes(memory_pushes, memory_grasps)
 
 
-def check_memory_pushes(memory_pushes: str) -> None:
-    """Raise for a ``memory_pushes`` (PushGraspDQN's, GreedyActor's ``pushes``) that is not one of :data:`MEMORY_PUSHES`."""
+def check_memory_pushes(memory_pushes: str, memory_grasps: str = "any") -> None:
+    """Raise for a ``memory_pushes`` or ``memory_grasps`` (PushGraspDQN's, GreedyActor's ``pushes``
+    and ``grasps``) that is not one of :data:`MEMORY_PUSHES` or :data:`MEMORY_GRASPS`."""
     if memory_pushes not in MEMORY_PUSHES:
         raise ValueError(f"unknown memory_pushes {memory_pushes!r}; allowed: {', '.join(MEMORY_PUSHES)}")
+    if memory_grasps not in MEMORY_GRASPS:
+        raise ValueError(f"unknown memory_grasps {memory_grasps!r}; allowed: {', '.join(MEMORY_GRASPS)}")

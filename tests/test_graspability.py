@@ -296,7 +296,7 @@ def test_a_dqn_with_shear_memory_pushes_takes_them_in_training_and_when_deployed
     model = PushGraspDQN("PushGraspPolicy", env, training_memory=2, memory_pushes="shear", **kwargs)
     model.exploration_rate = 0.0
     model.predict(env.reset(seed=0)[0])  # a training step's choice: through the training memory
-    assert model._memory.memory.push_candidates == model._memory_push_candidates() is not None
+    assert model._memory.memory.push_candidates == model._memory_candidates()[0] is not None
     model.save(tmp_path / "model.zip")
     loaded = PushGraspDQN.load(tmp_path / "model.zip", env=env)
     assert loaded.memory_pushes == "shear" and GreedyActor(loaded, env, memory=False).pushes == "shear"
@@ -305,7 +305,7 @@ def test_a_dqn_with_shear_memory_pushes_takes_them_in_training_and_when_deployed
     for _ in range(4):  # a lone block: no boundary to shear, so the rule's pushes are any push
         action, state = loaded.predict(obs, state, deterministic=True)
     assert state[3][0] >= 2 and loaded.codec.decode(int(action)).primitive == "push"
-    assert PushGraspDQN("PushGraspPolicy", env, training_memory=2, **kwargs)._memory_push_candidates() is None
+    assert PushGraspDQN("PushGraspPolicy", env, training_memory=2, **kwargs)._memory_candidates() == (None, None)
     with pytest.raises(ValueError, match="unknown memory_pushes 'edge'; allowed: best, shear"):
         PushGraspDQN("PushGraspPolicy", env, training_memory=2, memory_pushes="edge", **kwargs)
 
@@ -335,3 +335,53 @@ def test_access_exploration_grasps_where_the_open_pads_land_on_free_space():
     assert grasp_access(empty, ROTATIONS, RESOLUTION) is None
     primitive, rotation, pixel = codec.split(explore_at_objects(empty, codec, lambda: 1, "access", RESOLUTION, color))
     assert primitive == 1 and 0 <= rotation < ROTATIONS and 0 <= pixel < SIZE * SIZE  # the "object" rule's draw
+
+
+def test_the_memory_with_pad_room_grasps_chooses_a_grasp_only_where_both_open_pads_land_on_free_space():
+    from sb3_pushgrasp.exploration import PadRoomGrasps
+    from sb3_pushgrasp.failure_memory import FailureMemory
+    from sb3_pushgrasp.vision.graspability import graspable_pairs
+
+    height = np.zeros((SIZE, SIZE), np.float32)
+    height[30:70, 40:64] = 0.025  # four bars pressed together, 9.6 cm across: open to grasps at its corners only
+    height[80:86, 20:26] = 0.03  # a lone 2.4 cm cube
+    room = PadRoomGrasps(ROTATIONS, RESOLUTION)
+    open_pairs = room(height[None])
+    assert open_pairs.shape == (ROTATIONS, SIZE, SIZE) and (open_pairs == graspable_pairs(height, RESOLUTION,
+                                                                                         ROTATIONS)).all()
+    shape = (2, ROTATIONS, SIZE, SIZE)
+    q = np.random.default_rng(3).uniform(0.0, 0.5, shape)
+    q[1, :, 30:70, 40:64] += 2.0  # the network's favourites: grasps into the middle of the pressed bars
+    q[1, 4, 50, 52] = 3.0
+    memory = FailureMemory(shape, RESOLUTION, grasp_candidates=room)
+    chosen = [np.unravel_index(memory.choose(q, height), shape) for _ in range(12)]  # nothing changes: each refused
+    assert all(primitive == 1 and open_pairs[rotation, row, col] for primitive, rotation, row, col in chosen)
+    assert len({(r, row, col) for _, r, row, col in chosen}) == 12
+    plain = FailureMemory(shape, RESOLUTION)
+    assert plain.choose(q, height) == np.ravel_multi_index((1, 4, 50, 52), shape)  # without: the favourite
+    closed = np.zeros((SIZE, SIZE), np.float32)  # nothing where the pads have room: every untried grasp may go
+    assert FailureMemory(shape, RESOLUTION, grasp_candidates=room).choose(q, closed) == plain.choose(q, closed)
+
+
+def test_a_dqn_with_pad_room_memory_grasps_keeps_them_when_saved_and_names_a_bad_value(tmp_path):
+    from fake_env import BlockGraspEnv
+
+    from sb3_pushgrasp import PushGraspDQN
+    from sb3_pushgrasp.exploration import PadRoomGrasps
+    from sb3_pushgrasp.experiments.failure_memory import GreedyActor
+
+    env = BlockGraspEnv(32, 4, block=6, end_on_failure=False)
+    kwargs = dict(seed=0, policy_kwargs=dict(num_rotations=4, backbone="small"), exploration="access")
+    model = PushGraspDQN("PushGraspPolicy", env, training_memory=2, memory_grasps="pads", **kwargs)
+    model.exploration_rate = 0.0
+    model.predict(env.reset(seed=0)[0])  # a training step's choice: through the training memory
+    assert isinstance(model._memory.memory.grasp_candidates, PadRoomGrasps)
+    model.save(tmp_path / "model.zip")
+    loaded = PushGraspDQN.load(tmp_path / "model.zip", env=env)
+    assert loaded.memory_grasps == "pads" and isinstance(loaded._memory_candidates()[1], PadRoomGrasps)  # predict's
+    assert GreedyActor(loaded, env, memory=False).grasps == "pads"  # the protocol: the model's
+    assert GreedyActor(loaded, env, memory=False, grasps="any").grasps == "any"  # evaluate --memory-grasps any
+    with pytest.raises(ValueError, match="unknown memory_grasps 'edges'; allowed: any, pads"):
+        PushGraspDQN("PushGraspPolicy", env, training_memory=2, memory_grasps="edges", **kwargs)
+    with pytest.raises(ValueError, match="unknown memory_grasps 'all'; allowed: any, pads"):
+        GreedyActor(loaded, env, memory=False, grasps="all")

@@ -62,7 +62,8 @@ def evaluate_command(args: argparse.Namespace) -> int:
 
     result = evaluate(_model_path(args.model), args.env, args.scenario, args.episodes, args.seed, args.output,
                       device=args.device, progress=True, memory=not args.no_failure_memory,
-                      push_after=args.push_after_failed_grasps, pushes=args.memory_pushes)
+                      push_after=args.push_after_failed_grasps, pushes=args.memory_pushes,
+                      grasps=args.memory_grasps)
     if "per_file" in result:
         print(format_suite_table(result["per_file"], result))
     print(format_table(result))

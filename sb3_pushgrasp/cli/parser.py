@@ -132,6 +132,10 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--memory-pushes", choices=("best", "shear"),
                           help="which push that rule takes: the best untried one anywhere, or among the "
                                "boundary-shear pushes (recorded in the JSON; default: the model's, else best)")
+    evaluate.add_argument("--memory-grasps", choices=("any", "pads"),
+                          help="which grasps the memory chooses among: every untried one, or those where both "
+                               "open pads land on free space while any is untried (recorded in the JSON; "
+                               "default: the model's, else any)")
     evaluate.set_defaults(handler=handlers.evaluate_command)
 
     general = command("generalization", "the paper's Table I: novel shapes in 1U+5K, 3U+3K, 5U+1K")

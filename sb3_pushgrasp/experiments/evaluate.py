@@ -72,7 +72,7 @@ def print_episode(label: str) -> Callable[[int, int, EpisodeStats, list[EpisodeS
 def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: int = 1000, scene: Any = None,
                  on_episode: Callable[[int, int, EpisodeStats, list[EpisodeStats]], None] | None = None,
                  memory: bool = True, push_after: int | None = None, actor: Any = None,
-                 pushes: str | None = None) -> list[EpisodeStats]:
+                 pushes: str | None = None, grasps: str | None = None) -> list[EpisodeStats]:
     """Greedy episodes on seeds ``seed + EVAL_SEED_OFFSET + k``; each ends when the env says so.
 
     :param scene: a :class:`~sb3_pushgrasp.sim.scenes.SceneSpec` to play in every episode: as it
@@ -82,13 +82,14 @@ def run_episodes(model: Any, env: Any, episodes: int, seed: int, max_actions: in
         repeated in a scene it did not change); ``False``: the bare greedy policy.
     :param push_after: the memory's best untried push after this many refused grasps in an unchanged
         scene (:class:`~sb3_pushgrasp.failure_memory.FailureMemory`); None (the protocol): off.
-    :param actor: what acts instead of the protocol's ``GreedyActor(model, env, memory, push_after, pushes)``:
-        ``reset()`` at each episode start, ``actor(obs) -> action``.
+    :param actor: what acts instead of the protocol's ``GreedyActor(model, env, memory, push_after, pushes,
+        grasps)``: ``reset()`` at each episode start, ``actor(obs) -> action``.
     :param pushes: which push that rule takes (``GreedyActor``'s; None: the model's).
+    :param grasps: which grasps the memory chooses among (``GreedyActor``'s; None: the model's).
     """
     from sb3_pushgrasp.experiments.failure_memory import GreedyActor
 
-    act = actor if actor is not None else GreedyActor(model, env, memory, push_after, pushes)
+    act = actor if actor is not None else GreedyActor(model, env, memory, push_after, pushes, grasps)
     results: list[EpisodeStats] = []
     for k in range(episodes):
         episode_seed = seed + EVAL_SEED_OFFSET + k
@@ -185,7 +186,7 @@ def _scene_files(scenario: str | None) -> list[str]:
 def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = None, episodes: int = 30, seed: int = 0,
              output: str | None = None, env_overrides: dict[str, Any] | None = None, device: str = "auto",
              progress: bool = False, memory: bool = True, push_after: int | None = None,
-             pushes: str | None = None) -> dict[str, Any]:
+             pushes: str | None = None, grasps: str | None = None) -> dict[str, Any]:
     """Evaluate a saved model; writes ``output`` (default: ``evaluation.json`` in the working directory,
     never beside the model, which for the shipped one is inside the installed package).
 
@@ -197,6 +198,7 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
         protocol of docs/design.md §9; recorded as ``failure_memory``); ``False``: the bare greedy policy.
     :param push_after: see :func:`run_episodes`; recorded as ``push_after_failed_grasps`` where set.
     :param pushes: see :func:`run_episodes`; recorded as ``memory_pushes`` where set.
+    :param grasps: see :func:`run_episodes`; recorded as ``memory_grasps`` where set.
     """
     from sb3_pushgrasp.experiments.train import make_env
     from sb3_pushgrasp.sim.scene_files import read_scene_file
@@ -215,12 +217,12 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
                 name = os.path.splitext(os.path.basename(path))[0]
                 shown = print_episode(f"{name}: ") if progress else None
                 file_stats = run_episodes(model, env, episodes, seed, scene=read_scene_file(path), on_episode=shown,
-                                          memory=memory, push_after=push_after, pushes=pushes)
+                                          memory=memory, push_after=push_after, pushes=pushes, grasps=grasps)
                 per_file[name] = summarize(file_stats)
                 stats += file_stats
         else:
             stats = run_episodes(model, env, episodes, seed, on_episode=print_episode("") if progress else None,
-                                 memory=memory, push_after=push_after, pushes=pushes)
+                                 memory=memory, push_after=push_after, pushes=pushes, grasps=grasps)
     finally:
         env.close()
     if files:  # the first file's path, as run files name paths (never a machine's absolute path)
@@ -232,6 +234,8 @@ def evaluate(model_path: str, env_id: str | None = None, scenario: str | None = 
         result["push_after_failed_grasps"] = push_after
     if pushes is not None:
         result["memory_pushes"] = pushes
+    if grasps is not None:
+        result["memory_grasps"] = grasps
     if len(files) > 1:
         result["per_file"] = per_file
     output = output or DEFAULT_OUTPUT

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_pushgrasp.exploration import ShearPushes
+from sb3_pushgrasp.exploration import memory_candidates
 from sb3_pushgrasp.failure_memory import NEIGHBOUR_RADIUS, NEIGHBOUR_ROTATIONS, FailureMemory
 from sb3_pushgrasp.learner_options import check_memory_pushes
 
@@ -31,20 +31,23 @@ class GreedyActor:
         trained with (``PushGraspDQN(training_memory=N)``), else off.
     :param pushes: which push that rule takes, ``"best"`` or ``"shear"`` (``PushGraspDQN``'s
         ``memory_pushes``); None (the protocol): the model's, else ``"best"``.
+    :param grasps: which grasps the memory chooses among, ``"any"`` or ``"pads"`` (``PushGraspDQN``'s
+        ``memory_grasps``); None (the protocol): the model's, else ``"any"``.
     """
 
     def __init__(self, model: Any, env: Any, memory: bool = True, push_after: int | None = None,
-                 pushes: str | None = None) -> None:
+                 pushes: str | None = None, grasps: str | None = None) -> None:
         self.model = model
         self.memory: FailureMemory | None = None
         push_after = push_after if push_after is not None else getattr(model, "training_memory", None) or None
         self.pushes = pushes if pushes is not None else getattr(model, "memory_pushes", "best")
-        check_memory_pushes(self.pushes)
+        self.grasps = grasps if grasps is not None else getattr(model, "memory_grasps", "any")
+        check_memory_pushes(self.pushes, self.grasps)
         if memory:
             grid, net = env.unwrapped.world.grid, model.policy.q_net
-            candidates = ShearPushes(net.num_rotations, grid.resolution) if self.pushes == "shear" else None
+            candidates = memory_candidates(self.pushes, self.grasps, net.num_rotations, grid.resolution)
             self.memory = FailureMemory((net.num_primitives, net.num_rotations, grid.size, grid.size), grid.resolution,
-                                        push_after, candidates)
+                                        push_after, *candidates)
 
     def reset(self) -> None:
         if self.memory is not None:

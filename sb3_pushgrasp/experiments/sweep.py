@@ -114,7 +114,7 @@ def finished_evaluation(output: str, model_path: str, seed: int, episodes: int) 
         [entry.get("episodes", 0) for entry in summary["per_file"].values()]
     same_model = same_file_path(summary.get("model"), model_path) and summary.get("seed") == seed
     same_protocol = (summary.get("failure_memory") is True  # evaluations before the memory (docs/design.md §9) are redone
-                     and summary.get("push_after_failed_grasps") is None and summary.get("memory_pushes") is None)
+                     and all(summary.get(key) is None for key in ("push_after_failed_grasps", "memory_pushes", "memory_grasps")))
     return summary if same_model and same_protocol and min(per_scene, default=0) >= episodes else None
 
 
