@@ -8,6 +8,7 @@ arrow of the push distance, a grasp as its closing line with the two pads), titl
 pushes where its grasps fail or grasps until the episode ends.
 
     .venv/bin/python benchmarks/watch_episode.py MODEL SCENE --out docs/watch.png [--max-actions 12]
+        [--memory-grasps any|pads]
 """
 
 from __future__ import annotations
@@ -39,11 +40,11 @@ def _outcome(info: dict, reward: float) -> str:
     return f"grasp: held {info['grasped_shape']}" if info["grasp_success"] else "grasp: nothing held"
 
 
-def watch(model_path: str, scene: str, out: str, max_actions: int, columns: int = 4) -> None:
+def watch(model_path: str, scene: str, out: str, max_actions: int, columns: int = 4, grasps: str | None = None) -> None:
     env_id, kwargs = env_settings(model_path, None, scene, None)
     env = make_env(env_id, kwargs)
     model = load_model(model_path, env, "cpu")
-    actor = GreedyActor(model, env)
+    actor = GreedyActor(model, env, grasps=grasps)
     observation, _ = env.reset(seed=0, options={"scene": read_scene_file(scene)})
     actor.reset()
     base = env.unwrapped
@@ -67,7 +68,8 @@ def watch(model_path: str, scene: str, out: str, max_actions: int, columns: int 
     name = os.path.basename(scene)
     figure.suptitle(f"{name}: {env_id}, {model_path}: "
                     f"{info['objects_grasped']} of {info['num_objects']} objects in {len(panels)} actions "
-                    "(greedy through the failure memory; each panel: the table before the action in red)", fontsize=11)
+                    f"(greedy through the failure memory{', grasps where the pads have room' if actor.grasps == 'pads' else ''}; "
+                    "each panel: the table before the action in red)", fontsize=11)
     figure.tight_layout(rect=(0, 0, 1, 0.97))
     figure.savefig(out, dpi=70)
     plt.close(figure)
@@ -81,8 +83,9 @@ def main() -> None:
     parser.add_argument("scene")
     parser.add_argument("--out", required=True)
     parser.add_argument("--max-actions", type=int, default=12)
+    parser.add_argument("--memory-grasps", choices=("any", "pads"), help="as evaluate's (default: the model's)")
     args = parser.parse_args()
-    watch(args.model, args.scene, args.out, args.max_actions)
+    watch(args.model, args.scene, args.out, args.max_actions, grasps=args.memory_grasps)
 
 
 if __name__ == "__main__":

@@ -12,8 +12,11 @@
 #   access   PushGraspGain-v0 with access.yml (shear_push.yml exploring by rule access: grasps where
 #            the open pads land on free space), into runs/slot_blend_access; as shearpush, all seeds
 #            in one sweep
+#   pads     PushGraspGain-v0 with pads.yml (access.yml whose memory grasps only where the open pads
+#            land on free space), into runs/slot_blend_pads; as shearpush, all seeds in one sweep,
+#            RUNS_AT_ONCE (2) side by side
 # SEEDS (default 0 1 2) picks the seeds. After each sweep the runs' small files are copied here
-# (<env id>/seed_<s>, memory/, shear/, shear_push/, access/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
+# (<env id>/seed_<s>, memory/, shear/, shear_push/, access/, pads/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
 # evaluations are reused, checkpointed runs resumed. From the repository root:
 #   SEEDS="0" nohup nice -n 5 docs/results/slot_blend/grid.sh memory > runs/slot_blend.log 2>&1 &
 cd "$(dirname "$0")/../../.."
@@ -45,12 +48,15 @@ stage() {  # STAGE SEED: one sweep
         access) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/access.yml $SCENES --num-cpus 2 \
                   --cpus-per-run 1 --log-dir runs/slot_blend_access --methods PushGraspGain-v0 --seeds $2 &&
                collect runs/slot_blend_access $HERE/access ;;
-        *) echo "unknown stage $1 (allowed: base, memory, shear, shearpush, access)"; exit 2 ;;
+        pads) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/pads.yml $SCENES --num-cpus ${RUNS_AT_ONCE:-2} \
+                  --cpus-per-run 1 --log-dir runs/slot_blend_pads --methods PushGraspGain-v0 --seeds $2 &&
+               collect runs/slot_blend_pads $HERE/pads ;;
+        *) echo "unknown stage $1 (allowed: base, memory, shear, shearpush, access, pads)"; exit 2 ;;
     esac
 }
 for name in "${@:-base memory}"; do
     for s in $name; do
-        case "$s" in shearpush|access) stage "$s" "${SEEDS:-0 1 2}"; continue ;; esac
+        case "$s" in shearpush|access|pads) stage "$s" "${SEEDS:-0 1 2}"; continue ;; esac
         for seed in ${SEEDS:-0 1 2}; do stage "$s" "$seed"; done
     done
 done
