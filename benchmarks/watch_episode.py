@@ -67,10 +67,10 @@ def watch(model_path: str, scene: str, out: str, max_actions: int, columns: int 
         _mark(axis, base, action)
     name = os.path.basename(scene)
     figure.suptitle(f"{name}: {env_id}, {model_path}: "
-                    f"{info['objects_grasped']} of {info['num_objects']} objects in {len(panels)} actions "
+                    f"{info['objects_grasped']} of {info['num_objects']} objects in {len(panels)} actions\n"
                     f"(greedy through the failure memory{', grasps where the pads have room' if actor.grasps == 'pads' else ''}; "
                     "each panel: the table before the action in red)", fontsize=11)
-    figure.tight_layout(rect=(0, 0, 1, 0.97))
+    figure.tight_layout(rect=(0, 0, 1, 0.95))
     figure.savefig(out, dpi=70)
     plt.close(figure)
     env.close()
