@@ -15,8 +15,10 @@
 #   pads     PushGraspGain-v0 with pads.yml (access.yml whose memory grasps only where the open pads
 #            land on free space), into runs/slot_blend_pads; as shearpush, all seeds in one sweep,
 #            RUNS_AT_ONCE (2) side by side
+#   grasponly GraspOnly-v0 with slot_blend.yml (as base), evaluated on the slot family and the
+#            challenging suite only, into runs/slot_blend_go; all seeds in one sweep, two side by side
 # SEEDS (default 0 1 2) picks the seeds. After each sweep the runs' small files are copied here
-# (<env id>/seed_<s>, memory/, shear/, shear_push/, access/, pads/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
+# (<env id>/seed_<s>, memory/, shear/, shear_push/, access/, pads/, grasp_only/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
 # evaluations are reused, checkpointed runs resumed. From the repository root:
 #   SEEDS="0" nohup nice -n 5 docs/results/slot_blend/grid.sh memory > runs/slot_blend.log 2>&1 &
 cd "$(dirname "$0")/../../.."
@@ -51,12 +53,16 @@ stage() {  # STAGE SEED: one sweep
         pads) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/pads.yml $SCENES --num-cpus ${RUNS_AT_ONCE:-2} \
                   --cpus-per-run 1 --log-dir runs/slot_blend_pads --methods PushGraspGain-v0 --seeds $2 &&
                collect runs/slot_blend_pads $HERE/pads ;;
-        *) echo "unknown stage $1 (allowed: base, memory, shear, shearpush, access, pads)"; exit 2 ;;
+        grasponly) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/slot_blend.yml --episodes 24 \
+                  --scenarios slot challenging --progress-seconds 300 --num-cpus 2 --cpus-per-run 1 \
+                  --log-dir runs/slot_blend_go --methods GraspOnly-v0 --seeds $2 &&
+               collect runs/slot_blend_go $HERE/grasp_only ;;
+        *) echo "unknown stage $1 (allowed: base, memory, shear, shearpush, access, pads, grasponly)"; exit 2 ;;
     esac
 }
 for name in "${@:-base memory}"; do
     for s in $name; do
-        case "$s" in shearpush|access|pads) stage "$s" "${SEEDS:-0 1 2}"; continue ;; esac
+        case "$s" in shearpush|access|pads|grasponly) stage "$s" "${SEEDS:-0 1 2}"; continue ;; esac
         for seed in ${SEEDS:-0 1 2}; do stage "$s" "$seed"; done
     done
 done
