@@ -94,8 +94,9 @@ def test_rl_zoo_dqn_sampler_net_arch_is_rejected_clearly():
 def test_the_results_configs_are_the_zoo_configs_with_precision_pinned():
     """The grids train what the fast zoo config trains, in fp32: the paper's methods as the zoo's
     (franka_hand/fast_fp32.yml; blend_fp32.yml the same on the blend of scenes), the project's
-    method as blend_fp32.yml's (C + F, the pilot's packed_blend.yml) with next_values acted (acted.yml);
-    franka_hand's entry for it is design C, the pilot's beside.yml."""
+    method as slot_blend/pads.yml's (issue 46), which grew from blend_fp32.yml's (C + F, the pilot's
+    packed_blend.yml) with next_values acted (acted.yml); franka_hand's entry for it is design C, the
+    pilot's beside.yml."""
     from pathlib import Path
 
     results = Path(__file__).resolve().parents[1] / "docs" / "results"
@@ -110,8 +111,14 @@ def test_the_results_configs_are_the_zoo_configs_with_precision_pinned():
         assert grid[env_id] == pinned[env_id], env_id
         assert blend[env_id] == on_blend(pinned[env_id]), env_id
     method = "PushGraspGain-v0"
-    # The zoo's method since issue 48: the blend grid's with stored next-state values (docs/results/acted).
-    assert pinned[method] == read("acted/acted.yml")[method] == {**blend[method], "next_values": "acted"}
+    # The zoo's method since issue 46: stage pads of the slot blend (docs/results/slot_blend), the
+    # acted grid's entry (issue 48: the blend grid's with stored next-state values) with slot scenes
+    # in the blend, exploration "access" and the failure memory in training, grasping where pads have room.
+    pads = {"exploration": "access", "training_memory": 2, "memory_pushes": "shear", "memory_grasps": "pads"}
+    acted = read("acted/acted.yml")[method]
+    assert acted == {**blend[method], "next_values": "acted"}
+    slots = {**acted["env_kwargs"], "scenario": "random:2,packed:1,slot:1"}
+    assert pinned[method] == read("slot_blend/pads.yml")[method] == {**acted, **pads, "env_kwargs": slots}
     assert blend[method] == read("pilot_gain/packed_blend.yml")[method]
     assert blend[method] == on_blend(grid[method])
     assert grid[method] == read("pilot_gain/beside.yml")[method]

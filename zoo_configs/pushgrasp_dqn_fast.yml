@@ -31,18 +31,24 @@ PushGraspSingleView-v0: *fast
 GraspOnly-v0: *fast
 PushGraspSingleReward-v0: *fast
 # The project's method (docs/design.md §6a): pushes paid only for a gain in graspability, and a push
-# that gained nothing learnt with no future value; gamma 0.5 (VPG's). Exploration "beside": the
-# pilot's design C (issue 28), chosen on training-time figures over 2 seeds; one training scene in
-# four packed: aid F, kept by the pilot's rule over 2 seeds (docs/results.md). Next-state values
-# stored when first computed (next_values: acted, VPG's labels, docs/design.md §8): as good over 3
-# seeds as the exact targets, at a quarter of the arithmetic (docs/results/acted).
+# that gained nothing learnt with no future value; gamma 0.5 (VPG's). Next-state values stored when
+# first computed (next_values: acted, VPG's labels, docs/design.md §8; docs/results/acted). Since
+# issue 46 (docs/results/slot_blend, stage pads): slot scenes in the training blend (random 2 :
+# packed 1 : slot 1), exploration "access" (boundary-shear pushes, grasps where the open pads land
+# on free space), the failure memory in training (training_memory: 2, its push the best untried
+# shear push) and grasps chosen only where the pads have room (memory_grasps: pads), in training
+# and in predict: over 3 seeds 91-96 % grasp success on random, covering, gathering and the
+# challenging suite, 29 % completion on slot scenes.
 PushGraspGain-v0:
   <<: *fast
   gamma: 0.5
-  exploration: beside
+  exploration: access
   next_values: acted
+  training_memory: 2
+  memory_pushes: shear
+  memory_grasps: pads
   env_kwargs:
     heightmap_size: 112
     camera_image_size: [320, 240]
     num_rotations: 16
-    scenario: "random:3,packed:1"
+    scenario: "random:2,packed:1,slot:1"
