@@ -7,8 +7,12 @@
 - ``shear-rule MODEL``: the protocol on the slot files (3 episodes each), except that where the
   memory's push rule applies (``push_after`` refused grasps in an unchanged scene) the push is the
   model's best untried one among the boundary-shear candidates (``exploration.shear_candidates``).
+- ``local-forget MODEL``: the protocol on the slot files (3 episodes each), except that a change of
+  the scene forgets only the masks of actions within ``REACH`` (5 cm: the open pads' half-span and
+  a pad) of a pixel whose height moved; a grasp refused at a fixed rail stays masked while the bars
+  beyond its reach move.
 
-``python benchmarks/slot_diagnosis.py after-push|shear-rule MODEL``: its env from the run.json beside
+``python benchmarks/slot_diagnosis.py after-push|shear-rule|local-forget MODEL``: its env from the run.json beside
 the model; a few minutes on one core.
 """
 
@@ -23,13 +27,16 @@ import numpy as np
 from sb3_pushgrasp.experiments.evaluate import env_settings, load_model, run_episodes, summarize
 from sb3_pushgrasp.experiments.failure_memory import GreedyActor
 from sb3_pushgrasp.experiments.train import make_env
-from sb3_pushgrasp.exploration import shear_candidates
+from sb3_pushgrasp.exploration import memory_candidates, shear_candidates
+from sb3_pushgrasp.failure_memory import FailureMemory
 from sb3_pushgrasp.sim.scene_files import read_scene_file
 from sb3_pushgrasp.sim.scenes import jitter_scene
 from sb3_pushgrasp.sim.slot_scenes import SLOT_DIR, slot_suite
+from sb3_pushgrasp.vision.change import CHANGE_HEIGHT
 
 PLANS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs", "results", "slot",
                      "push_grasp.jsonl")
+REACH = 0.05  # metres: a change this close to an action's pixel forgets its mask (local-forget)
 
 
 class ShearRuleActor(GreedyActor):
@@ -100,9 +107,39 @@ def shear_rule(model, env) -> None:
           f"{rule_pushes} pushes by the rule")
 
 
+class LocalForgetMemory(FailureMemory):
+    """The failure memory whose scene change forgets only the masks within ``REACH`` of a moved pixel."""
+
+    def _observe(self, masked: np.ndarray, last_height: np.ndarray, last_action: int, height: np.ndarray,
+                 refused: int) -> int:
+        if last_action < 0:
+            return 0
+        moved = np.abs(height - last_height) > CHANGE_HEIGHT
+        if np.count_nonzero(moved) <= self.change_pixels:
+            return super()._observe(masked, last_height, last_action, height, refused)
+        from scipy.ndimage import maximum_filter
+
+        near = maximum_filter(moved, size=2 * round(REACH / self.resolution) + 1)  # a square of side 2 REACH
+        masked[:, :, near] = False
+        return 0
+
+
+def local_forget(model, env) -> None:
+    stats = []
+    for path in slot_suite():
+        actor = GreedyActor(model, env)
+        net, grid = model.policy.q_net, env.unwrapped.world.grid
+        candidates = memory_candidates(actor.pushes, actor.grasps, net.num_rotations, grid.resolution)
+        actor.memory = LocalForgetMemory(actor.memory.shape, grid.resolution, actor.memory.push_after, *candidates)
+        actor.memory.resolution = grid.resolution
+        stats += run_episodes(model, env, 3, 0, scene=read_scene_file(path), actor=actor)
+    summary = {k: round(v, 3) for k, v in summarize(stats).items() if isinstance(v, float)}
+    print(f"slot files, the memory forgetting only within {REACH} m of a change: {summary}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", choices=["after-push", "shear-rule"])
+    parser.add_argument("what", choices=["after-push", "shear-rule", "local-forget"])
     parser.add_argument("model")
     parser.add_argument("--actions", type=int, default=12, help="after-push: the model's actions a plan, at most")
     args = parser.parse_args()
@@ -110,7 +147,8 @@ def main() -> None:
     env = make_env(env_id, kwargs)
     try:
         model = load_model(args.model, env)
-        after_push(model, env, args.actions) if args.what == "after-push" else shear_rule(model, env)
+        {"after-push": lambda: after_push(model, env, args.actions), "shear-rule": lambda: shear_rule(model, env),
+         "local-forget": lambda: local_forget(model, env)}[args.what]()
     finally:
         env.close()
 
