@@ -15,8 +15,8 @@
 #   pads     PushGraspGain-v0 with pads.yml (access.yml whose memory grasps only where the open pads
 #            land on free space), into runs/slot_blend_pads; as shearpush, all seeds in one sweep,
 #            RUNS_AT_ONCE (2) side by side
-#   grasponly GraspOnly-v0 with slot_blend.yml (as base), evaluated on the slot family and the
-#            challenging suite only, into runs/slot_blend_go; all seeds in one sweep, two side by side
+#   grasponly GraspOnly-v0 with slot_blend.yml (as base), into runs/slot_blend_go; all seeds in
+#            one sweep, two side by side (seed 0 is base's: SEEDS="1 2")
 # SEEDS (default 0 1 2) picks the seeds. After each sweep the runs' small files are copied here
 # (<env id>/seed_<s>, memory/, shear/, shear_push/, access/, pads/, grasp_only/<env id>/seed_<s>) with sweep.md. Restartable: finished runs and
 # evaluations are reused, checkpointed runs resumed. From the repository root:
@@ -53,9 +53,8 @@ stage() {  # STAGE SEED: one sweep
         pads) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/pads.yml $SCENES --num-cpus ${RUNS_AT_ONCE:-2} \
                   --cpus-per-run 1 --log-dir runs/slot_blend_pads --methods PushGraspGain-v0 --seeds $2 &&
                collect runs/slot_blend_pads $HERE/pads ;;
-        grasponly) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/slot_blend.yml --episodes 24 \
-                  --scenarios slot challenging --progress-seconds 300 --num-cpus 2 --cpus-per-run 1 \
-                  --log-dir runs/slot_blend_go --methods GraspOnly-v0 --seeds $2 &&
+        grasponly) .venv/bin/sb3-pushgrasp sweep --profile fast --config $HERE/slot_blend.yml $SCENES --num-cpus 2 \
+                  --cpus-per-run 1 --log-dir runs/slot_blend_go --methods GraspOnly-v0 --seeds $2 &&
                collect runs/slot_blend_go $HERE/grasp_only ;;
         *) echo "unknown stage $1 (allowed: base, memory, shear, shearpush, access, pads, grasponly)"; exit 2 ;;
     esac
