@@ -24,10 +24,11 @@ import json
 import os
 
 import numpy as np
+from scipy.ndimage import maximum_filter
 from sb3_pushgrasp.experiments.evaluate import env_settings, load_model, run_episodes, summarize
 from sb3_pushgrasp.experiments.failure_memory import GreedyActor
 from sb3_pushgrasp.experiments.train import make_env
-from sb3_pushgrasp.exploration import memory_candidates, shear_candidates
+from sb3_pushgrasp.exploration import shear_candidates
 from sb3_pushgrasp.failure_memory import FailureMemory
 from sb3_pushgrasp.sim.scene_files import read_scene_file
 from sb3_pushgrasp.sim.scenes import jitter_scene
@@ -108,7 +109,12 @@ def shear_rule(model, env) -> None:
 
 
 class LocalForgetMemory(FailureMemory):
-    """The failure memory whose scene change forgets only the masks within ``REACH`` of a moved pixel."""
+    """``memory`` (the protocol's, its rules kept) whose scene change forgets only the masks within
+    ``REACH`` of a moved pixel; ``resolution``: metres per heightmap pixel."""
+
+    def __init__(self, memory: FailureMemory, resolution: float) -> None:
+        super().__init__(memory.shape, resolution, memory.push_after, memory.push_candidates, memory.grasp_candidates)
+        self.reach_pixels = round(REACH / resolution)
 
     def _observe(self, masked: np.ndarray, last_height: np.ndarray, last_action: int, height: np.ndarray,
                  refused: int) -> int:
@@ -117,9 +123,7 @@ class LocalForgetMemory(FailureMemory):
         moved = np.abs(height - last_height) > CHANGE_HEIGHT
         if np.count_nonzero(moved) <= self.change_pixels:
             return super()._observe(masked, last_height, last_action, height, refused)
-        from scipy.ndimage import maximum_filter
-
-        near = maximum_filter(moved, size=2 * round(REACH / self.resolution) + 1)  # a square of side 2 REACH
+        near = maximum_filter(moved, size=2 * self.reach_pixels + 1)  # a square of side 2 REACH
         masked[:, :, near] = False
         return 0
 
@@ -128,10 +132,7 @@ def local_forget(model, env) -> None:
     stats = []
     for path in slot_suite():
         actor = GreedyActor(model, env)
-        net, grid = model.policy.q_net, env.unwrapped.world.grid
-        candidates = memory_candidates(actor.pushes, actor.grasps, net.num_rotations, grid.resolution)
-        actor.memory = LocalForgetMemory(actor.memory.shape, grid.resolution, actor.memory.push_after, *candidates)
-        actor.memory.resolution = grid.resolution
+        actor.memory = LocalForgetMemory(actor.memory, env.unwrapped.world.grid.resolution)
         stats += run_episodes(model, env, 3, 0, scene=read_scene_file(path), actor=actor)
     summary = {k: round(v, 3) for k, v in summarize(stats).items() if isinstance(v, float)}
     print(f"slot files, the memory forgetting only within {REACH} m of a change: {summary}")

@@ -285,20 +285,29 @@ def test_the_memorys_push_after_refused_grasps_is_the_best_untried_shear_push():
         FailureMemory(shape, RESOLUTION, push_after=2, push_candidates=pushes).choose(q, height)
 
 
-def test_a_dqn_with_shear_memory_pushes_takes_them_in_training_and_when_deployed(tmp_path):
+def _memory_dqn_saved_and_loaded(tmp_path, exploration: str, **memory_options):
+    """A lone-block env, the DQN's keyword arguments, a DQN with ``training_memory=2`` and
+    ``memory_options`` after one greedy training choice (through its training memory), and that
+    DQN saved and loaded."""
     from fake_env import BlockGraspEnv
 
     from sb3_pushgrasp import PushGraspDQN
-    from sb3_pushgrasp.experiments.failure_memory import GreedyActor
 
     env = BlockGraspEnv(32, 4, block=6, end_on_failure=False)
-    kwargs = dict(seed=0, policy_kwargs=dict(num_rotations=4, backbone="small"), exploration="beside")
-    model = PushGraspDQN("PushGraspPolicy", env, training_memory=2, memory_pushes="shear", **kwargs)
+    kwargs = dict(seed=0, policy_kwargs=dict(num_rotations=4, backbone="small"), exploration=exploration)
+    model = PushGraspDQN("PushGraspPolicy", env, training_memory=2, **memory_options, **kwargs)
     model.exploration_rate = 0.0
     model.predict(env.reset(seed=0)[0])  # a training step's choice: through the training memory
-    assert model._memory.memory.push_candidates == model._memory_candidates()[0] is not None
     model.save(tmp_path / "model.zip")
-    loaded = PushGraspDQN.load(tmp_path / "model.zip", env=env)
+    return env, kwargs, model, PushGraspDQN.load(tmp_path / "model.zip", env=env)
+
+
+def test_a_dqn_with_shear_memory_pushes_takes_them_in_training_and_when_deployed(tmp_path):
+    from sb3_pushgrasp import PushGraspDQN
+    from sb3_pushgrasp.experiments.failure_memory import GreedyActor
+
+    env, kwargs, model, loaded = _memory_dqn_saved_and_loaded(tmp_path, "beside", memory_pushes="shear")
+    assert model._memory.memory.push_candidates == model._memory_candidates()[0] is not None
     assert loaded.memory_pushes == "shear" and GreedyActor(loaded, env, memory=False).pushes == "shear"
     obs, _ = env.reset(seed=0)
     state = None
@@ -364,20 +373,12 @@ def test_the_memory_with_pad_room_grasps_chooses_a_grasp_only_where_both_open_pa
 
 
 def test_a_dqn_with_pad_room_memory_grasps_keeps_them_when_saved_and_names_a_bad_value(tmp_path):
-    from fake_env import BlockGraspEnv
-
     from sb3_pushgrasp import PushGraspDQN
     from sb3_pushgrasp.exploration import PadRoomGrasps
     from sb3_pushgrasp.experiments.failure_memory import GreedyActor
 
-    env = BlockGraspEnv(32, 4, block=6, end_on_failure=False)
-    kwargs = dict(seed=0, policy_kwargs=dict(num_rotations=4, backbone="small"), exploration="access")
-    model = PushGraspDQN("PushGraspPolicy", env, training_memory=2, memory_grasps="pads", **kwargs)
-    model.exploration_rate = 0.0
-    model.predict(env.reset(seed=0)[0])  # a training step's choice: through the training memory
+    env, kwargs, model, loaded = _memory_dqn_saved_and_loaded(tmp_path, "access", memory_grasps="pads")
     assert isinstance(model._memory.memory.grasp_candidates, PadRoomGrasps)
-    model.save(tmp_path / "model.zip")
-    loaded = PushGraspDQN.load(tmp_path / "model.zip", env=env)
     assert loaded.memory_grasps == "pads" and isinstance(loaded._memory_candidates()[1], PadRoomGrasps)  # predict's
     assert GreedyActor(loaded, env, memory=False).grasps == "pads"  # the protocol: the model's
     assert GreedyActor(loaded, env, memory=False, grasps="any").grasps == "any"  # evaluate --memory-grasps any
